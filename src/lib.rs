@@ -18,5 +18,6 @@ pub mod scenario;
 pub mod sense;
 pub mod shape;
 pub mod specimen;
+pub mod team;
 pub mod timestep;
 pub mod world;

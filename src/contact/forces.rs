@@ -5,13 +5,14 @@
 //! parallel and each ball gathers its pairs in pair order: the same additions
 //! in the same order.
 
-use super::law::{ContactFrame, ContactHistory, PairTable};
+use super::law::{ContactFrame, ContactHistory, PairTable, RollingModel};
 use super::neighbor_list::NeighborList;
+use super::partition::PairPartition;
 use super::surface_list::SurfaceContacts;
 use crate::math::{Real, Vec3};
-use crate::world::stones::{CHUNK, Stones};
+use crate::team::{Team, part_len};
+use crate::world::stones::Stones;
 use crate::world::structures::SurfaceFrame;
-use rayon::prelude::*;
 
 /// What sensors see of one candidate contact (zero while apart).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -55,77 +56,151 @@ fn severity(overlap: Real, radius: Real, force: Real) -> Real {
     if ratio.is_finite() && force.is_finite() { ratio } else { Real::INFINITY }
 }
 
-/// Ball–ball pairs on one thread, summed into per-ball accumulators (which
-/// must start at zero) in pair order.
-pub fn ball_ball_serial(
-    stones: &Stones,
-    list: &mut NeighborList,
-    laws: &PairTable,
-    dt: Real,
-    results: &mut Vec<ContactResult>,
-    ball_force: &mut [Vec3],
-    ball_torque: &mut [Vec3],
-) -> Worst {
-    results.resize(list.pairs.len(), ContactResult::default());
-    let rest = &list.rest_overlap;
-    let mut worst = NO_CONTACT;
-    for (k, ((result, history), pair)) in results.iter_mut().zip(list.history.iter_mut()).zip(&list.pairs).enumerate() {
-        let (i, j) = (pair[0] as usize, pair[1] as usize);
-        let rest_overlap = if rest.is_empty() { 0.0 } else { rest[k] };
-        let Some((r, f)) = ball_ball_contact(stones, laws, dt, i, j, rest_overlap, history) else {
-            if result.overlap != 0.0 {
-                *result = ContactResult::default();
-            }
-            continue;
-        };
-        *result = r;
-        ball_force[i] += f.force;
-        ball_torque[i] += f.torque_i;
-        ball_force[j] -= f.force;
-        ball_torque[j] += f.torque_j;
-        let radius = stones.ball_radius[i].min(stones.ball_radius[j]);
-        worst = worse(worst, (severity(r.overlap, radius, r.normal_force), k));
-    }
-    worst
+/// Per-ball sums of the ball–ball forces and torques.
+#[derive(Default)]
+pub struct BallSums {
+    pub force: Vec<Vec3>,
+    pub torque: Vec<Vec3>,
+    /// Forces of the pairs that touch a boundary ball (`PairPartition`).
+    spill: Vec<PairForce>,
 }
 
-/// Ball–ball pairs in parallel, each writing its own force.
-pub fn ball_ball_parallel(
+/// Raw access to the sums for tasks that write disjoint balls.
+#[derive(Clone, Copy)]
+struct SharedSums {
+    force: *mut Vec3,
+    torque: *mut Vec3,
+}
+
+// SAFETY: tasks write only the balls their partition range owns (see
+// `ball_ball`), so no two threads touch the same element.
+unsafe impl Send for SharedSums {}
+unsafe impl Sync for SharedSums {}
+
+impl SharedSums {
+    /// SAFETY: `ball` is in bounds and no other thread accesses it now.
+    #[inline(always)]
+    unsafe fn add(self, ball: usize, force: Vec3, torque: Vec3) {
+        unsafe {
+            *self.force.add(ball) += force;
+            *self.torque.add(ball) += torque;
+        }
+    }
+}
+
+/// Every ball–ball pair, summed per ball in pair order into `sums` with the
+/// pairs cut into `ranges` ranges run as tasks on `team`.
+/// Balls inside one range are summed by its task as it goes; the forces of
+/// pairs touching a boundary ball are stored and gathered afterwards in pair
+/// order, so the sums are bitwise the same for any number of ranges.
+#[allow(clippy::too_many_arguments)]
+pub fn ball_ball(
     stones: &Stones,
     list: &mut NeighborList,
     laws: &PairTable,
     dt: Real,
     results: &mut Vec<ContactResult>,
-    forces: &mut Vec<PairForce>,
+    sums: &mut BallSums,
+    team: &Team,
+    ranges: usize,
 ) -> Worst {
-    results.resize(list.pairs.len(), ContactResult::default());
-    forces.resize(list.pairs.len(), PairForce::default());
-    let rest = &list.rest_overlap;
-    results
-        .par_iter_mut()
-        .zip(forces.par_iter_mut())
-        .zip(list.history.par_iter_mut())
-        .zip(list.pairs.par_iter())
-        .enumerate()
-        .with_min_len(CHUNK)
-        .map(|(k, (((result, force), history), pair))| {
-            let (i, j) = (pair[0] as usize, pair[1] as usize);
-            let rest_overlap = if rest.is_empty() { 0.0 } else { rest[k] };
-            match ball_ball_contact(stones, laws, dt, i, j, rest_overlap, history) {
-                Some((r, f)) => {
-                    *result = r;
-                    *force = f;
-                    let radius = stones.ball_radius[i].min(stones.ball_radius[j]);
-                    (severity(r.overlap, radius, r.normal_force), k)
+    // `finish_bodies` leaves the sums at zero for the next pass.
+    let balls = stones.ball_count();
+    if sums.force.len() != balls {
+        for v in [&mut sums.force, &mut sums.torque] {
+            v.clear();
+            v.resize(balls, Vec3::ZERO);
+        }
+    }
+    let pairs = list.pairs.len();
+    results.resize(pairs, ContactResult::default());
+    if list.partition.as_ref().is_none_or(|p| p.requested != ranges) {
+        list.partition = Some(PairPartition::new(list, ranges));
+    }
+    let NeighborList { pairs, history, rest_overlap, partition, ball_pair_start, ball_pairs, .. } = list;
+    let partition = partition.as_ref().expect("made above");
+    let spilled = if partition.boundary_balls.is_empty() { 0 } else { pairs.len() };
+    sums.spill.resize(spilled, PairForce::default());
+    let shared = SharedSums { force: sums.force.as_mut_ptr(), torque: sums.torque.as_mut_ptr() };
+
+    // Each range's pairs with their results, histories and spill slots.
+    let mut tasks = Vec::with_capacity(partition.ranges());
+    let (mut results, mut history, mut spill) = (&mut results[..], &mut history[..], &mut sums.spill[..]);
+    for t in 0..partition.ranges() {
+        let (lo, hi) = (partition.cuts[t], partition.cuts[t + 1]);
+        let (r, rest_r) = results.split_at_mut(hi - lo);
+        let (h, rest_h) = history.split_at_mut(hi - lo);
+        let (s, rest_s) = spill.split_at_mut(if spill.is_empty() { 0 } else { hi - lo });
+        tasks.push((lo, r, h, s));
+        (results, history, spill) = (rest_r, rest_h, rest_s);
+    }
+    let boundary = &partition.boundary;
+    let whole = partition.boundary_balls.is_empty();
+    let run =
+        |(lo, results, history, spill): (usize, &mut [ContactResult], &mut [ContactHistory], &mut [PairForce])| {
+            let mut worst = NO_CONTACT;
+            for (offset, (result, history)) in results.iter_mut().zip(history.iter_mut()).enumerate() {
+                let k = lo + offset;
+                let (i, j) = (pairs[k][0] as usize, pairs[k][1] as usize);
+                let rest = if rest_overlap.is_empty() { 0.0 } else { rest_overlap[k] };
+                let contact = ball_ball_contact(stones, laws, dt, i, j, rest, history);
+                let f = match contact {
+                    Some((r, f)) => {
+                        *result = r;
+                        let radius = stones.ball_radius[i].min(stones.ball_radius[j]);
+                        worst = worse(worst, (severity(r.overlap, radius, r.normal_force), k));
+                        f
+                    }
+                    None => {
+                        if result.overlap != 0.0 {
+                            *result = ContactResult::default();
+                        }
+                        PairForce::default()
+                    }
+                };
+                let (own_i, own_j) = if whole { (true, true) } else { (!boundary[i], !boundary[j]) };
+                if !(own_i && own_j) {
+                    spill[offset] = f;
                 }
-                None => {
-                    *result = ContactResult::default();
-                    *force = PairForce::default();
-                    NO_CONTACT
+                if contact.is_some() {
+                    // SAFETY: a ball that is not a boundary ball has all its
+                    // pairs in this range, so only this task writes it.
+                    unsafe {
+                        if own_i {
+                            shared.add(i, f.force, f.torque_i);
+                        }
+                        if own_j {
+                            shared.add(j, -f.force, f.torque_j);
+                        }
+                    }
                 }
             }
-        })
-        .reduce(|| NO_CONTACT, worse)
+            worst
+        };
+    let worst = team.map(tasks, run).into_iter().fold(NO_CONTACT, worse);
+
+    // Boundary balls: their pairs' forces in pair order, as one thread sums them.
+    let spill = &sums.spill;
+    let gather = |ball: usize| {
+        let (mut force, mut torque) = (Vec3::ZERO, Vec3::ZERO);
+        let (lo, hi) = (ball_pair_start[ball] as usize, ball_pair_start[ball + 1] as usize);
+        for &entry in &ball_pairs[lo..hi] {
+            let pair = &spill[(entry >> 1) as usize];
+            if entry & 1 == 0 {
+                force += pair.force;
+                torque += pair.torque_i;
+            } else {
+                force -= pair.force;
+                torque += pair.torque_j;
+            }
+        }
+        (force, torque)
+    };
+    for &ball in &partition.boundary_balls {
+        let ball = ball as usize;
+        (sums.force[ball], sums.torque[ball]) = gather(ball);
+    }
+    worst
 }
 
 #[inline(always)]
@@ -145,34 +220,44 @@ fn ball_ball_contact(
     // Fragments of a broken clump push back only beyond their bonded overlap.
     let reach = ri + rj - rest_overlap;
     let dist2 = d.length_squared();
-    let law = match laws.get(stones.ball_material[i], stones.ball_material[j]) {
-        Some(law) if dist2 < reach * reach => law,
-        _ => {
-            if *history != ContactHistory::default() {
-                *history = ContactHistory::default();
-            }
-            return None;
+    if dist2 >= reach * reach {
+        if *history != ContactHistory::default() {
+            *history = ContactHistory::default();
         }
-    };
+        return None;
+    }
+    let law = laws.get(stones.ball_material[i], stones.ball_material[j])?;
     let dist = dist2.sqrt();
-    let n = d / dist;
+    let n = d * (1.0 / dist);
     let overlap = reach - dist;
-    let contact = xi - n * (ri - 0.5 * overlap);
-    let (bi, bj) = (stones.ball_body[i] as usize, stones.ball_body[j] as usize);
-    let li = contact - stones.position[bi];
-    let lj = contact - stones.position[bj];
+    // Lever arms from the bodies' centres; a single centred ball's centre is
+    // its body's.
+    let (li, lj, bi, bj) = if stones.clumped {
+        let contact = xi - n * (ri - 0.5 * overlap);
+        let (bi, bj) = (stones.ball_body[i] as usize, stones.ball_body[j] as usize);
+        (contact - stones.position[bi], contact - stones.position[bj], bi, bj)
+    } else {
+        (n * (0.5 * overlap - ri), n * (dist - ri + 0.5 * overlap), i, j)
+    };
     let (wi, wj) = (stones.angular_velocity[bi], stones.angular_velocity[bj]);
     let velocity = (stones.velocity[bi] + wi.cross(li)) - (stones.velocity[bj] + wj.cross(lj));
     let (mi, mj) = (stones.ball_body_mass[i], stones.ball_body_mass[j]);
-    let (ii, ij) = (stones.ball_rolling_inertia[i], stones.ball_rolling_inertia[j]);
+    // One division for R* and m*.
+    let inverse = 1.0 / ((ri + rj) * (mi + mj));
+    let rolling_inertia = if law.rolling == RollingModel::None {
+        0.0
+    } else {
+        let (ii, ij) = (stones.ball_rolling_inertia[i], stones.ball_rolling_inertia[j]);
+        ii * ij / (ii + ij)
+    };
     let frame = ContactFrame {
         normal: n,
         overlap,
         velocity,
         angular_velocity: wi - wj,
-        effective_radius: ri * rj / (ri + rj),
-        effective_mass: mi * mj / (mi + mj),
-        rolling_inertia: ii * ij / (ii + ij),
+        effective_radius: ri * rj * (mi + mj) * inverse,
+        effective_mass: mi * mj * (ri + rj) * inverse,
+        rolling_inertia,
         dt,
     };
     let out = law.evaluate(&frame, history);
@@ -193,7 +278,9 @@ pub struct SurfaceOutput {
     pub forces: Vec<PairForce>,
 }
 
-/// Every ball–surface candidate (few: evaluated in parallel, summed in order).
+/// Every ball–surface candidate, in `parts` parts on `team` (each candidate
+/// writes its own result and force; they are summed in list order later).
+#[allow(clippy::too_many_arguments)]
 pub fn ball_surface(
     stones: &Stones,
     contacts: &mut SurfaceContacts,
@@ -201,34 +288,37 @@ pub fn ball_surface(
     laws: &PairTable,
     dt: Real,
     output: &mut SurfaceOutput,
-    chunk: usize,
+    team: &Team,
+    parts: usize,
 ) -> Worst {
     let SurfaceOutput { results, forces } = output;
-    results.resize(contacts.keys.len(), ContactResult::default());
-    forces.resize(contacts.keys.len(), PairForce::default());
-    results
-        .par_iter_mut()
-        .zip(forces.par_iter_mut())
-        .zip(contacts.history.par_iter_mut())
-        .zip(contacts.keys.par_iter())
+    let count = contacts.keys.len();
+    results.resize(count, ContactResult::default());
+    forces.resize(count, PairForce::default());
+    let len = part_len(count, parts);
+    let items: Vec<_> = results
+        .chunks_mut(len)
+        .zip(forces.chunks_mut(len))
+        .zip(contacts.history.chunks_mut(len).zip(contacts.keys.chunks(len)))
         .enumerate()
-        .with_min_len(chunk)
-        .map(|(k, (((result, force), history), key))| {
+        .collect();
+    let worst = team.map(items, |(part, ((results, forces), (histories, keys)))| {
+        let mut worst = NO_CONTACT;
+        let candidates = results.iter_mut().zip(forces.iter_mut()).zip(histories.iter_mut().zip(keys));
+        for (k, ((result, force), (history, key))) in candidates.enumerate() {
             let ball = key[0] as usize;
-            match ball_surface_contact(stones, &frames[key[1] as usize], laws, dt, ball, history) {
+            (*result, *force) = match ball_surface_contact(stones, &frames[key[1] as usize], laws, dt, ball, history) {
                 Some((r, f)) => {
-                    *result = r;
-                    *force = f;
-                    (severity(r.overlap, stones.ball_radius[ball], r.normal_force), k)
+                    let severity = severity(r.overlap, stones.ball_radius[ball], r.normal_force);
+                    worst = worse(worst, (severity, part * len + k));
+                    (r, f)
                 }
-                None => {
-                    *result = ContactResult::default();
-                    *force = PairForce::default();
-                    NO_CONTACT
-                }
-            }
-        })
-        .reduce(|| NO_CONTACT, worse)
+                None => (ContactResult::default(), PairForce::default()),
+            };
+        }
+        worst
+    });
+    worst.into_iter().fold(NO_CONTACT, worse)
 }
 
 #[inline]
@@ -280,59 +370,54 @@ fn ball_surface_contact(
     ))
 }
 
-/// Where the ball–ball sums come from.
-pub enum BallSums<'a> {
-    /// Already summed per ball (one thread).
-    Summed { force: &'a [Vec3], torque: &'a [Vec3] },
-    /// To gather from the pairs' forces (several threads).
-    Pairs { list: &'a NeighborList, forces: &'a [PairForce] },
-}
-
 /// Each body's force and torque: gravity, then per ball (in order) the sum of
 /// its pairs (pair order), surfaces (list order) and bonds (summed in bond
-/// order). With `kick = Some(dt)`
-/// the velocity Verlet closing half kick follows at once.
+/// order); the ball sums are left at zero for the next pass. With
+/// `kick = Some(dt)` the velocity Verlet closing half kick follows at once.
+#[allow(clippy::too_many_arguments)]
 pub fn finish_bodies(
     stones: &mut Stones,
-    sums: BallSums,
+    sums: &mut BallSums,
     surfaces: (&SurfaceContacts, &[PairForce]),
     bonds: Option<(&[Vec3], &[Vec3])>,
     gravity: Vec3,
     kick: Option<Real>,
-    chunk: usize,
+    team: &Team,
+    parts: usize,
 ) {
     let (surfaces, surface_forces) = surfaces;
     let (ball_start, mass, inertia, orientation) =
         (&stones.ball_start, &stones.mass, &stones.inertia, &stones.orientation);
-    stones
+    let len = part_len(stones.force.len(), parts);
+    // Each part's bodies with their balls' sums (balls of a body are contiguous).
+    let mut ball_sums = Vec::new();
+    let (mut force_sums, mut torque_sums) = (&mut sums.force[..], &mut sums.torque[..]);
+    for lo in (0..stones.force.len()).step_by(len) {
+        let balls = (ball_start[(lo + len).min(stones.force.len())] - ball_start[lo]) as usize;
+        let (f, rest_f) = force_sums.split_at_mut(balls);
+        let (t, rest_t) = torque_sums.split_at_mut(balls);
+        ball_sums.push((f, t));
+        (force_sums, torque_sums) = (rest_f, rest_t);
+    }
+    let items: Vec<_> = stones
         .force
-        .par_iter_mut()
-        .zip(stones.torque.par_iter_mut())
-        .zip(stones.velocity.par_iter_mut().zip(stones.angular_velocity.par_iter_mut()))
+        .chunks_mut(len)
+        .zip(stones.torque.chunks_mut(len))
+        .zip(stones.velocity.chunks_mut(len).zip(stones.angular_velocity.chunks_mut(len)))
+        .zip(ball_sums)
         .enumerate()
-        .with_min_len(chunk)
-        .for_each(|(b, ((force, torque), (v, w)))| {
+        .collect();
+    team.map(items, |(part, (((forces, torques), (vs, ws)), (force_sums, torque_sums)))| {
+        let first_ball = ball_start[part * len] as usize;
+        let bodies = forces.iter_mut().zip(torques.iter_mut()).zip(vs.iter_mut().zip(ws.iter_mut()));
+        for (k, ((force, torque), (v, w))) in bodies.enumerate() {
+            let b = part * len + k;
             let mut f = mass[b] * gravity;
             let mut t = Vec3::ZERO;
             for ball in ball_start[b] as usize..ball_start[b + 1] as usize {
-                let (mut pf, mut pt) = match &sums {
-                    BallSums::Summed { force, torque } => (force[ball], torque[ball]),
-                    BallSums::Pairs { list, forces } => {
-                        let (mut pf, mut pt) = (Vec3::ZERO, Vec3::ZERO);
-                        let (lo, hi) = (list.ball_pair_start[ball] as usize, list.ball_pair_start[ball + 1] as usize);
-                        for &entry in &list.ball_pairs[lo..hi] {
-                            let pair = &forces[(entry >> 1) as usize];
-                            if entry & 1 == 0 {
-                                pf += pair.force;
-                                pt += pair.torque_i;
-                            } else {
-                                pf -= pair.force;
-                                pt += pair.torque_j;
-                            }
-                        }
-                        (pf, pt)
-                    }
-                };
+                let local = ball - first_ball;
+                let (mut pf, mut pt) = (force_sums[local], torque_sums[local]);
+                (force_sums[local], torque_sums[local]) = (Vec3::ZERO, Vec3::ZERO);
                 let (lo, hi) = (surfaces.ball_start[ball] as usize, surfaces.ball_start[ball + 1] as usize);
                 for s in &surface_forces[lo..hi] {
                     pf += s.force;
@@ -350,5 +435,6 @@ pub fn finish_bodies(
             if let Some(dt) = kick {
                 crate::world::stones::kick(v, w, f, t, mass[b], inertia[b], orientation[b], 0.5 * dt);
             }
-        });
+        }
+    });
 }

@@ -6,5 +6,6 @@ pub mod bond;
 pub mod forces;
 pub mod law;
 pub mod neighbor_list;
+pub mod partition;
 pub mod surface;
 pub mod surface_list;

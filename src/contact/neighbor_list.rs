@@ -4,6 +4,7 @@
 //! searching for neighbours again.
 
 use super::law::ContactHistory;
+use super::partition::PairPartition;
 use crate::math::{Real, Vec3};
 use rayon::prelude::*;
 
@@ -28,6 +29,9 @@ pub struct NeighborList {
     pub reference: Vec<Vec3>,
     /// Number of builds so far.
     pub builds: u64,
+    /// The pairs' cut between threads, made once per build.
+    #[serde(skip)]
+    pub partition: Option<PairPartition>,
 }
 
 /// Largest displacement of any ball since the positions `reference`.
@@ -188,6 +192,7 @@ impl NeighborList {
         }
         self.ball_pair_start = start;
         self.ball_pairs = entries;
+        self.partition = None;
     }
 }
 

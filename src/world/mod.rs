@@ -7,23 +7,27 @@ pub mod stones;
 pub mod structures;
 
 use crate::contact::bond::{Bond, BondParams};
-use crate::contact::forces::{self, BallSums, ContactResult, NO_CONTACT, PairForce, Worst};
+use crate::contact::forces::{self, BallSums, ContactResult, NO_CONTACT, Worst};
 use crate::contact::law::PairTable;
 use crate::contact::neighbor_list::NeighborList;
 use crate::contact::surface_list::SurfaceContacts;
 use crate::material::Material;
 use crate::math::{Real, Vec3};
 use crate::shape::ShapeTemplate;
+use crate::team::Team;
 use crate::timestep;
 use blowup::{BlowUp, OVERLAP_LIMIT};
 use serde::{Deserialize, Serialize};
-use stones::{CHUNK, Stones};
+use stones::Stones;
 use structures::{Structures, SurfaceFrame};
 
 /// Balls plus candidate pairs below which a step runs on one thread: waking
 /// a second thread costs more than it saves on so little work. Both paths
 /// give bitwise the same forces.
 pub const PARALLEL_WORK: usize = 6000;
+
+/// Ball–surface candidates per part of the surface phase.
+const SURFACE_PART: usize = 512;
 
 /// Everything that evolves, and everything needed to evolve it. Serialising a
 /// `World` is a checkpoint: a resumed world continues bit for bit.
@@ -54,20 +58,19 @@ pub struct World {
     pair_results: Vec<ContactResult>,
     #[serde(skip)]
     surface_output: forces::SurfaceOutput,
-    #[serde(skip)]
-    pair_forces: Vec<PairForce>,
     /// Per-ball sums of the bond forces.
     #[serde(skip)]
     bond_force: Vec<Vec3>,
     #[serde(skip)]
     bond_torque: Vec<Vec3>,
-    /// Per-ball sums of the ball–ball forces (one-thread pass).
+    /// Per-ball sums of the ball–ball forces.
     #[serde(skip)]
-    ball_force: Vec<Vec3>,
-    #[serde(skip)]
-    ball_torque: Vec<Vec3>,
+    ball_sums: BallSums,
     #[serde(skip)]
     frames: Vec<SurfaceFrame>,
+    /// Threads for the step's parallel phases.
+    #[serde(skip)]
+    team: Team,
 }
 
 impl World {
@@ -93,10 +96,9 @@ impl World {
             parallel_work: PARALLEL_WORK,
             pair_results: Vec::new(),
             surface_output: forces::SurfaceOutput::default(),
-            pair_forces: Vec::new(),
-            ball_force: Vec::new(),
-            ball_torque: Vec::new(),
+            ball_sums: BallSums::default(),
             frames: Vec::new(),
+            team: Team::default(),
         }
     }
 
@@ -127,22 +129,16 @@ impl World {
             self.compute_forces()?;
         }
         let dt = self.dt;
-        let chunk = self.chunk();
-        // The structures step on last step's loads, so rapier runs while the
-        // stones kick and drift (no idle gap for the second thread to sleep in).
-        let (stones, structures, reference, gravity) =
-            (&mut self.stones, &mut self.structures, &self.neighbors.reference, self.gravity);
-        let ((bad_body, moved), ()) = rayon::join(
-            || {
-                if stones.clumped {
-                    (stones.begin_step(dt, chunk), None)
-                } else {
-                    let (bad, moved) = stones.begin_step_single_balls(dt, chunk, reference);
-                    (bad, Some(moved))
-                }
-            },
-            || structures.step(dt, gravity),
-        );
+        let parts = self.parts();
+        // The structures step on last step's loads.
+        self.structures.step(dt, self.gravity);
+        let (stones, reference, team) = (&mut self.stones, &self.neighbors.reference, &self.team);
+        let (bad_body, moved) = if stones.clumped {
+            (stones.begin_step(dt, team, parts), None)
+        } else {
+            let (bad, moved) = stones.begin_step_single_balls(dt, reference, team, parts);
+            (bad, Some(moved))
+        };
         self.time += dt;
         self.step_count += 1;
         self.force_pass(Some(dt), bad_body, moved)
@@ -172,54 +168,45 @@ impl World {
         bad_body: Option<usize>,
         moved: Option<Real>,
     ) -> Result<(), Box<BlowUp>> {
-        let chunk = self.chunk();
+        let parts = self.parts();
         let ball_move = match moved {
             Some(m) => m,
-            None => self.stones.update_balls(&self.neighbors.reference, chunk),
+            None => self.stones.update_balls(&self.neighbors.reference, &self.team, parts),
         };
         self.frames = self.structures.frames();
         self.refresh_contact_lists(ball_move);
-        let serial = chunk == usize::MAX;
-        let (stones, laws, dt, frames) = (&self.stones, &self.laws, self.dt, &self.frames);
-        let (contacts, surface_output) = (&mut self.surface_contacts, &mut self.surface_output);
-        let mut surfaces = || forces::ball_surface(stones, contacts, frames, laws, dt, surface_output, chunk);
-        let (worst_pair, worst_surface) = if serial {
-            let balls = stones.ball_count();
-            self.ball_force.clear();
-            self.ball_force.resize(balls, Vec3::ZERO);
-            self.ball_torque.clear();
-            self.ball_torque.resize(balls, Vec3::ZERO);
-            let pairs = forces::ball_ball_serial(
-                stones,
-                &mut self.neighbors,
-                laws,
-                dt,
-                &mut self.pair_results,
-                &mut self.ball_force,
-                &mut self.ball_torque,
-            );
-            (pairs, surfaces())
-        } else {
-            // Pairs and surfaces in one parallel region: waking the workers
-            // is a good part of a step's cost at these sizes.
-            let (neighbors, pair_results, pair_forces) =
-                (&mut self.neighbors, &mut self.pair_results, &mut self.pair_forces);
-            rayon::join(|| forces::ball_ball_parallel(stones, neighbors, laws, dt, pair_results, pair_forces), surfaces)
-        };
+        let (stones, laws, dt, frames, team) = (&self.stones, &self.laws, self.dt, &self.frames, &self.team);
+        let worst_pair = forces::ball_ball(
+            stones,
+            &mut self.neighbors,
+            laws,
+            dt,
+            &mut self.pair_results,
+            &mut self.ball_sums,
+            team,
+            parts,
+        );
+        let surface_parts = parts.min(self.surface_contacts.keys.len().div_ceil(SURFACE_PART));
+        let worst_surface = forces::ball_surface(
+            stones,
+            &mut self.surface_contacts,
+            frames,
+            laws,
+            dt,
+            &mut self.surface_output,
+            team,
+            surface_parts,
+        );
         let bonded = self.advance_bonds();
-        let sums = if serial {
-            BallSums::Summed { force: &self.ball_force, torque: &self.ball_torque }
-        } else {
-            BallSums::Pairs { list: &self.neighbors, forces: &self.pair_forces }
-        };
         forces::finish_bodies(
             &mut self.stones,
-            sums,
+            &mut self.ball_sums,
             (&self.surface_contacts, &self.surface_output.forces),
             bonded.then_some((&self.bond_force[..], &self.bond_torque[..])),
             self.gravity,
             kick,
-            chunk,
+            &self.team,
+            parts,
         );
         self.collect_structure_reactions();
         self.forces_current = true;
@@ -279,9 +266,16 @@ impl World {
     }
 
     /// Work share per thread for this step's passes (usize::MAX: serial).
-    fn chunk(&self) -> usize {
+    /// How many parts each phase of a step is cut into: one per thread of
+    /// the calling rayon pool, or 1 (this thread) below `parallel_work`. The
+    /// team is (re)made to match.
+    fn parts(&mut self) -> usize {
         let work = self.stones.ball_count() + self.neighbors.pairs.len();
-        if rayon::current_num_threads() == 1 || work < self.parallel_work { usize::MAX } else { CHUNK }
+        let threads = if work < self.parallel_work { 1 } else { rayon::current_num_threads() };
+        if self.team.threads() != threads {
+            self.team = Team::new(threads);
+        }
+        threads
     }
 
     fn refresh_contact_lists(&mut self, ball_move: Real) {

@@ -6,11 +6,8 @@
 
 use crate::math::{Quat, Real, Vec3};
 use crate::shape::ShapeTemplate;
-use rayon::prelude::*;
+use crate::team::{Team, part_len};
 use serde::{Deserialize, Serialize};
-
-/// Rayon work granularity for per-body, per-ball and per-pair loops.
-pub const CHUNK: usize = 512;
 
 /// All stones: per-body state, and per-ball geometry (balls of body b are
 /// `ball_start[b]..ball_start[b + 1]`).
@@ -111,76 +108,106 @@ impl Stones {
 
     /// Places every ball at its body's current pose; returns the largest
     /// distance any ball has moved from `reference` (infinite if the
-    /// reference does not list every ball). `chunk` is the smallest share of
-    /// work a thread takes (usize::MAX: run on this thread).
-    pub fn update_balls(&mut self, reference: &[Vec3], chunk: usize) -> Real {
+    /// reference does not list every ball). The balls are cut into `parts`
+    /// parts run on `team`.
+    pub fn update_balls(&mut self, reference: &[Vec3], team: &Team, parts: usize) -> Real {
         let (position, orientation, start) = (&self.position, &self.orientation, &self.ball_start);
         let compare = reference.len() == self.ball_position.len();
-        let moved2 = self
+        let len = part_len(self.ball_position.len(), parts);
+        let items: Vec<_> = self
             .ball_position
-            .par_iter_mut()
-            .zip(self.ball_body.par_iter().zip(self.ball_offset.par_iter()))
+            .chunks_mut(len)
+            .zip(self.ball_body.chunks(len).zip(self.ball_offset.chunks(len)))
             .enumerate()
-            .with_min_len(chunk)
-            .map(|(k, (p, (&b, offset)))| {
+            .collect();
+        let moved2 = team.map(items, |(part, (balls, (bodies, offsets)))| {
+            let mut moved2: Real = 0.0;
+            for (k, (p, (&b, offset))) in balls.iter_mut().zip(bodies.iter().zip(offsets)).enumerate() {
                 let b = b as usize;
                 *p = if start[b + 1] - start[b] == 1 && *offset == Vec3::ZERO {
                     position[b]
                 } else {
                     position[b] + orientation[b] * *offset
                 };
-                if compare { p.distance_squared(reference[k]) } else { Real::INFINITY }
-            })
-            .reduce(|| 0.0, Real::max);
-        moved2.sqrt()
+                let d2 = if compare { p.distance_squared(reference[part * len + k]) } else { Real::INFINITY };
+                moved2 = moved2.max(d2);
+            }
+            moved2
+        });
+        moved2.into_iter().fold(0.0, Real::max).sqrt()
     }
 
     /// The opening half of a velocity-Verlet step for stones that are single
     /// centred balls, with the balls' update in the same pass: returns the
     /// first body whose state is no longer finite and the largest distance a
     /// ball has moved from `reference` (infinite if it does not list them).
-    pub fn begin_step_single_balls(&mut self, dt: Real, chunk: usize, reference: &[Vec3]) -> (Option<usize>, Real) {
+    pub fn begin_step_single_balls(
+        &mut self,
+        dt: Real,
+        reference: &[Vec3],
+        team: &Team,
+        parts: usize,
+    ) -> (Option<usize>, Real) {
         debug_assert!(!self.clumped);
         let (force, torque, mass, inertia) = (&self.force, &self.torque, &self.mass, &self.inertia);
         let compare = reference.len() == self.ball_position.len();
-        let (bad, moved2) = self
+        let len = part_len(self.position.len(), parts);
+        let items: Vec<_> = self
             .position
-            .par_iter_mut()
-            .zip(self.orientation.par_iter_mut())
-            .zip(self.velocity.par_iter_mut().zip(self.angular_velocity.par_iter_mut()))
-            .zip(self.ball_position.par_iter_mut())
+            .chunks_mut(len)
+            .zip(self.orientation.chunks_mut(len))
+            .zip(self.velocity.chunks_mut(len).zip(self.angular_velocity.chunks_mut(len)))
+            .zip(self.ball_position.chunks_mut(len))
             .enumerate()
-            .with_min_len(chunk)
-            .map(|(b, (((x, q), (v, w)), ball))| {
+            .collect();
+        let parts = team.map(items, |(part, (((xs, qs), (vs, ws)), balls))| {
+            let (mut bad, mut moved2): (Option<usize>, Real) = (None, 0.0);
+            let bodies = xs.iter_mut().zip(qs.iter_mut()).zip(vs.iter_mut().zip(ws.iter_mut())).zip(balls.iter_mut());
+            for (k, (((x, q), (v, w)), ball)) in bodies.enumerate() {
+                let b = part * len + k;
                 kick(v, w, force[b], torque[b], mass[b], inertia[b], *q, 0.5 * dt);
                 *x += *v * dt;
                 rotate(q, *w, dt);
                 *ball = *x;
-                let bad = (!(x.is_finite() && v.is_finite() && w.is_finite())).then_some(b);
-                (bad, if compare { x.distance_squared(reference[b]) } else { Real::INFINITY })
-            })
-            .reduce(|| (None, 0.0), |a, b| (first_of(a.0, b.0), a.1.max(b.1)));
-        (bad, moved2.sqrt())
+                if bad.is_none() && !(x.is_finite() && v.is_finite() && w.is_finite()) {
+                    bad = Some(b);
+                }
+                moved2 = moved2.max(if compare { x.distance_squared(reference[b]) } else { Real::INFINITY });
+            }
+            (bad, moved2)
+        });
+        let bad = parts.iter().find_map(|p| p.0);
+        (bad, parts.iter().map(|p| p.1).fold(0.0, Real::max).sqrt())
     }
 
     /// The opening half of a velocity-Verlet step: half kick with the
     /// current forces, then drift. Returns the first body whose state is no
     /// longer finite.
-    pub fn begin_step(&mut self, dt: Real, chunk: usize) -> Option<usize> {
+    pub fn begin_step(&mut self, dt: Real, team: &Team, parts: usize) -> Option<usize> {
         let (force, torque, mass, inertia) = (&self.force, &self.torque, &self.mass, &self.inertia);
-        self.position
-            .par_iter_mut()
-            .zip(self.orientation.par_iter_mut())
-            .zip(self.velocity.par_iter_mut().zip(self.angular_velocity.par_iter_mut()))
+        let len = part_len(self.position.len(), parts);
+        let items: Vec<_> = self
+            .position
+            .chunks_mut(len)
+            .zip(self.orientation.chunks_mut(len))
+            .zip(self.velocity.chunks_mut(len).zip(self.angular_velocity.chunks_mut(len)))
             .enumerate()
-            .with_min_len(chunk)
-            .filter_map(|(b, ((x, q), (v, w)))| {
+            .collect();
+        let bad = team.map(items, |(part, ((xs, qs), (vs, ws)))| {
+            let bodies = xs.iter_mut().zip(qs.iter_mut()).zip(vs.iter_mut().zip(ws.iter_mut()));
+            let mut bad = None;
+            for (k, ((x, q), (v, w))) in bodies.enumerate() {
+                let b = part * len + k;
                 kick(v, w, force[b], torque[b], mass[b], inertia[b], *q, 0.5 * dt);
                 *x += *v * dt;
                 rotate(q, *w, dt);
-                (!(x.is_finite() && v.is_finite() && w.is_finite())).then_some(b)
-            })
-            .min()
+                if bad.is_none() && !(x.is_finite() && v.is_finite() && w.is_finite()) {
+                    bad = Some(b);
+                }
+            }
+            bad
+        });
+        bad.into_iter().flatten().next()
     }
 
     /// Kinetic energy (translational + rotational), J.
@@ -220,14 +247,5 @@ fn rotate(q: &mut Quat, w: Vec3, dt: Real) {
         let h = 0.5 * dt;
         let spin = Quat::from_xyzw(w.x * h, w.y * h, w.z * h, 0.0);
         *q = (*q + spin * *q).normalize();
-    }
-}
-
-/// The lower of two optional body indices.
-fn first_of(a: Option<usize>, b: Option<usize>) -> Option<usize> {
-    match (a, b) {
-        (Some(x), Some(y)) => Some(x.min(y)),
-        (x, None) => x,
-        (None, y) => y,
     }
 }

@@ -70,7 +70,8 @@ pub struct ContactForce {
 }
 
 impl PairLaw {
-    #[inline]
+    // Inlined into the pair loops: the frame then stays in registers.
+    #[inline(always)]
     pub fn evaluate(&self, frame: &ContactFrame, history: &mut ContactHistory) -> ContactForce {
         let n = frame.normal;
         let (elastic, cn, kt, ct) = self.stiffness_and_damping(frame);

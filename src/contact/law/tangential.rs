@@ -40,7 +40,7 @@ impl TangentialModel {
 /// backwards (20 % less friction impulse at e = 0.5), and LIGGGHTS' (cap the
 /// spring alone, damp only while sticking) exceeds the limit while the spring
 /// builds up (13 % more).
-#[inline]
+#[inline(always)]
 pub fn spring_force(spring: &mut Vec3, normal: Vec3, vt: Vec3, kt: Real, ct: Real, limit: Real, dt: Real) -> Vec3 {
     let old_len2 = spring.length_squared();
     if old_len2 > 0.0 {
