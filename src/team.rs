@@ -124,7 +124,9 @@ impl Team {
         if let Err(panic) = mine {
             std::panic::resume_unwind(panic);
         }
-        if let Some(panic) = s.panic.lock().expect("unpoisoned").take() {
+        // Taken out first: unwinding while holding the lock would poison it.
+        let helper_panic = s.panic.lock().expect("unpoisoned").take();
+        if let Some(panic) = helper_panic {
             std::panic::resume_unwind(panic);
         }
     }

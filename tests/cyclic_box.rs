@@ -5,22 +5,29 @@
 //!
 //! Seed 004 finds, in settlement, spheres (108 mm), then spheres with
 //! rolling resistance (58 mm), clumps (27 mm) and scanned stones (14 mm). At
-//! this scale (260 stones of one volume, 10 cycles) only part of it holds:
-//! spheres settle most, and rolling resistance cuts their settlement by 40
-//! to 60 %. The order of the other three is not reproduced. With this
-//! scenario and seeds 5, 6 and 7 the runs gave (mm after 10 cycles,
-//! spheres / rolling / clumps / scanned) 24.1 / 9.7 / 16.3 / 19.0,
-//! 23.0 / 13.5 / 14.1 / 17.1 and 28.2 / 15.7 / 9.7 / 20.9. Variants tried
-//! while building it (20 cycles; bed compacted at 5 to 60 kPa by a servo
-//! plate; equal volume by mesh or by sphere composite) kept spheres first
-//! in all nine four-model sets run with this sleeper (0.1 m, 70 kPa), once
-//! by only 5 %, while the other three came in every order from run to run.
-//! Without compaction, or under a 0.14 m sleeper at 43 kPa, spheres were not
-//! first either: the beds of clumps and stones deposit much looser (0.15 to
-//! 0.18 m high against 0.13 m for the same solid volume of spheres), and in
-//! a bed four to six stones deep the compaction of those voids competes with
-//! their interlocking. So the test asserts what held (spheres above each of
-//! the other models, rolling resistance well below spheres), prints all
+//! this scale (260 stones of one volume, 10 cycles) one specimen's
+//! settlement scatters more than the models differ, and only rolling
+//! resistance stands out. Runs of 2026-12-15 with this scenario, seeds 5 to
+//! 10 (mm after 10 cycles; spheres / rolling (type A, mu_r 0.5) / clumps /
+//! scanned): 16.5 / 10.6 / 25.6 / 17.1, 16.8 / 11.8 / 23.1 / 8.2,
+//! 28.8 / 10.9* / 13.6 / 21.6, 13.3 / 10.4 / 17.5 / 16.4,
+//! 25.7 / 15.5 / 25.7 / 21.9, 28.2 / 13.3 / 19.8 / 20.4 (* seed 7's type-A
+//! bed never came to rest under the preload: type A chatters, and the test
+//! requires a bed at rest). Means: spheres 21.5 (sd 6.8), rolling 12.1,
+//! clumps 20.9 (sd 4.8), scanned 17.6 (sd 5.1). The previous build, whose
+//! contact arithmetic differed only in rounding, gave spheres 26.3, 31.1,
+//! 11.1, 14.9, 34.7, 30.3 and clumps 19.8, 16.8, 14.6, 21.2, 15.8, 24.2 for
+//! the same seeds: on one specimen the order of spheres, clumps and scanned
+//! stones is chance. Rolling resistance cut the spheres' settlement on every
+//! specimen (to 0.38 to 0.78 of it). Earlier variants (20 cycles; beds
+//! compacted at 5 to 60 kPa; equal volume by mesh or by sphere composite; a
+//! 0.14 m sleeper at 43 kPa) did not order the other three either: the beds
+//! of clumps and stones deposit much looser (0.15 to 0.18 m high against
+//! 0.13 m for the same solid volume of spheres), and in a bed four to six
+//! stones deep the compaction of those voids competes with their
+//! interlocking. So the test asserts, on specimens 5, 6 and 8, what held
+//! (rolling resistance below spheres on each specimen, and well below on
+//! the mean), checks that every model settles at a falling rate, prints all
 //! four, and leaves the full order to the seed-scale scenario
 //! (scenarios/seed004_shapes.toml).
 
@@ -91,38 +98,66 @@ fn assert_grows_at_a_falling_rate(name: &str, permanent: &[f64]) {
     assert!(early > 0.0, "{name}: the first cycles must settle: {permanent:?}");
 }
 
+/// Specimens (seeds) on which spheres and spheres with rolling resistance
+/// are compared.
+const PAIRED_SEEDS: [u64; 3] = [5, 6, 8];
+
 #[test]
-fn settlement_grows_at_a_falling_rate_and_spheres_settle_most() {
-    let models: [(&str, &[&str]); 4] =
-        [("spheres", &[]), ("rolling", &ROLLING), ("clumps", &CLUMPS), ("scanned", &SCANNED)];
-    // Two at a time, each on one thread.
-    let results: Vec<(serde_json::Value, PathBuf)> = std::thread::scope(|scope| {
-        let handles: Vec<_> = models
-            .chunks(2)
-            .map(|pair| scope.spawn(move || pair.iter().map(|(name, set)| cycle(name, set, None)).collect::<Vec<_>>()))
-            .collect();
-        // Interleave back into the models' order.
-        let chunks: Vec<Vec<_>> = handles.into_iter().map(|h| h.join().unwrap()).collect();
-        chunks.into_iter().flatten().collect()
-    });
-    let mut settlement = Vec::new();
-    for ((name, _), (summary, _)) in models.iter().zip(&results) {
-        let r = &summary["results"];
-        assert_grows_at_a_falling_rate(name, &per_cycle(r));
-        settlement.push(number(r, "permanent_settlement_mm"));
-        // The same solid volume in every model (equal stones, equal count).
-        let volume = number(r, "stone_volume_m3");
-        assert!((volume / 260.0 / 1.4137e-5 - 1.0).abs() < 0.01, "{name}: stone volume {volume} m^3");
-        assert_eq!(r["broken_bonds"], 0);
+fn settlement_grows_at_a_falling_rate_and_rolling_resistance_cuts_it() {
+    let seed_set = |seed: u64| format!("simulation.seed={seed}");
+    let mut jobs: Vec<(String, Vec<String>)> = Vec::new();
+    for seed in PAIRED_SEEDS {
+        jobs.push((format!("spheres{seed}"), vec![seed_set(seed)]));
+        let rolling = ROLLING.iter().map(|s| s.to_string()).chain([seed_set(seed)]).collect();
+        jobs.push((format!("rolling{seed}"), rolling));
     }
-    let [spheres, rolling, clumps, scanned] = settlement[..] else { unreachable!() };
+    jobs.push(("clumps5".into(), CLUMPS.iter().map(|s| s.to_string()).collect()));
+    jobs.push(("scanned5".into(), SCANNED.iter().map(|s| s.to_string()).collect()));
+    // Two at a time, each on one thread.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<(usize, f64)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..2)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some((name, set)) = jobs.get(k) else { return done };
+                        let set: Vec<&str> = set.iter().map(String::as_str).collect();
+                        let (summary, _) = cycle(name, &set, None);
+                        let r = &summary["results"];
+                        assert_grows_at_a_falling_rate(name, &per_cycle(r));
+                        // The same solid volume in every model (equal stones, equal count).
+                        let volume = number(r, "stone_volume_m3");
+                        assert!((volume / 260.0 / 1.4137e-5 - 1.0).abs() < 0.01, "{name}: stone volume {volume} m^3");
+                        assert_eq!(r["broken_bonds"], 0);
+                        done.push((k, number(r, "permanent_settlement_mm")));
+                    }
+                })
+            })
+            .collect();
+        workers.into_iter().flat_map(|w| w.join().unwrap()).collect()
+    });
+    let settlement = |name: &str| {
+        let k = jobs.iter().position(|(n, _)| n == name).unwrap();
+        results.iter().find(|(j, _)| *j == k).unwrap().1
+    };
+    let (mut spheres, mut rolling) = (0.0, 0.0);
+    for seed in PAIRED_SEEDS {
+        let (s, r) = (settlement(&format!("spheres{seed}")), settlement(&format!("rolling{seed}")));
+        assert!(r < s, "specimen {seed}: rolling resistance must cut the spheres' settlement: {r} vs {s}");
+        spheres += s / PAIRED_SEEDS.len() as f64;
+        rolling += r / PAIRED_SEEDS.len() as f64;
+    }
+    let (clumps, scanned) = (settlement("clumps5"), settlement("scanned5"));
     println!(
-        "settlement after 10 cycles: spheres {spheres:.2} mm, spheres + rolling resistance {rolling:.2} mm, \
-         clumps {clumps:.2} mm, scanned stones {scanned:.2} mm (seed 004: 108 > 58 > 27 > 14 mm)"
+        "settlement after 10 cycles: spheres {spheres:.2} mm, spheres + rolling resistance {rolling:.2} mm \
+         (means of specimens {PAIRED_SEEDS:?}), clumps {clumps:.2} mm, scanned stones {scanned:.2} mm (specimen 5) \
+         (seed 004: 108 > 58 > 27 > 14 mm)"
     );
-    assert!(rolling < 0.75 * spheres, "rolling resistance must cut the spheres' settlement: {rolling} vs {spheres}");
-    assert!(clumps < spheres, "clumps must settle less than spheres: {clumps} vs {spheres}");
-    assert!(scanned < spheres, "scanned stones must settle less than spheres: {scanned} vs {spheres}");
+    // These three specimens give 0.70 of the spheres' mean (seeds 5 to 10:
+    // 0.61, single specimens 0.38 to 0.78); 0.85 still asks for a clear cut.
+    assert!(rolling < 0.85 * spheres, "rolling resistance must cut the mean settlement: {rolling} vs {spheres}");
 }
 
 /// The prepared specimen (written when cycling starts) continues bit for bit,

@@ -1,7 +1,8 @@
 //! `ballast diagnose`: which physical effect is the model missing? Baseline,
 //! noise floor from other specimen seeds, a fit of each registered effect's
 //! strength on the same prepared specimen, a ranking by error reduction with
-//! a verdict per effect, then a greedy further round with the winner on.
+//! a verdict per effect, then a greedy further round with the winner on, and
+//! with several effects on, a refit of each with the others at theirs.
 
 pub mod effect;
 pub mod effects;
@@ -88,6 +89,9 @@ pub struct Diagnosis {
     pub measured: String,
     pub noise: NoiseFloor,
     pub rounds: Vec<Round>,
+    /// With several effects applied: each refitted with the others on, in
+    /// the order they were applied (empty with fewer than two).
+    pub refits: Vec<EffectResult>,
     pub applied: Vec<Applied>,
     pub baseline_error: Real,
     pub final_error: Real,
@@ -128,6 +132,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         .into_iter()
         .filter(|e| options.effects.as_ref().is_none_or(|names| names.iter().any(|n| n == e.name())))
         .collect();
+    let user_base = evaluator.base.clone();
     let mut applied: Vec<Applied> = Vec::new();
     let mut rounds = Vec::new();
     let mut current = baseline.clone();
@@ -169,12 +174,45 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         current_misfit = result.error;
         current = evaluation;
     }
+    // Each effect was fitted while the later ones were still off, so an
+    // early one may have taken over part of a later one's work (rolling
+    // resistance raising the pre-peak stiffness too). One pass of coordinate
+    // descent: refit each with all the others at their applied strengths,
+    // kept where it lowers the misfit.
+    let mut refits = Vec::new();
+    if applied.len() > 1 {
+        for k in 0..applied.len() {
+            let others = applied.iter().enumerate().filter(|&(j, _)| j != k).flat_map(|(_, a)| a.overrides.clone());
+            evaluator.base = user_base.iter().cloned().chain(others).collect();
+            let model = evaluator.scenario(&[])?;
+            let effect = effects.iter().find(|e| e.name() == applied[k].name).expect("a registered effect");
+            let on = Current { evaluation: &current, on_baseline_specimen };
+            let (mut result, evaluation) =
+                fit_effect(&evaluator, effect.as_ref(), &model, current.specimen.as_deref(), &on, &noise);
+            let kept = result.error < current_misfit && evaluation.is_some();
+            result.supported = kept;
+            result.verdict = if kept {
+                format!("refitted with the others on: {:.4} instead of {:.4}", result.best, applied[k].strength)
+            } else {
+                format!("refit no better: {:.4} kept", applied[k].strength)
+            };
+            if let (true, Some(evaluation)) = (kept, evaluation) {
+                applied[k].strength = result.best;
+                applied[k].overrides = effect.overrides(&model, result.best);
+                current_misfit = result.error;
+                current = evaluation;
+            }
+            refits.push(result);
+        }
+        evaluator.base = user_base.iter().cloned().chain(applied.iter().flat_map(|a| a.overrides.clone())).collect();
+    }
     let verdict = conclude(&applied, baseline_misfit, current_misfit, &noise);
     Ok(Diagnosis {
         scenario: evaluator.scenario_path.display().to_string(),
         measured: evaluator.measured.file().to_string(),
         noise,
         rounds,
+        refits,
         applied,
         baseline_error: baseline_misfit,
         final_error: current_misfit,

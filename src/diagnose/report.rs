@@ -5,7 +5,7 @@
 
 use super::evaluate::Evaluation;
 use super::history::Entry;
-use super::{Diagnosis, Round};
+use super::{Diagnosis, EffectResult};
 use crate::compare::{Comparison, MeasuredData, RigKind};
 use crate::math::Real;
 use crate::output::plot;
@@ -110,7 +110,11 @@ pub fn write_html(
         for (k, round) in d.rounds.iter().enumerate() {
             write!(html, "<h2>Round {}: effects ranked (misfit before {:.3})</h2>", k + 1, round.baseline_error)?;
             write!(html, "<p>Where it fails: {}</p>", escape(&round.where_it_fails))?;
-            html.push_str(&ranking_table(round)?);
+            html.push_str(&ranking_table(&round.ranking)?);
+        }
+        if !d.refits.is_empty() {
+            html.push_str("<h2>Refits, each effect with the other applied effects on</h2>");
+            html.push_str(&ranking_table(&d.refits)?);
         }
     }
     if !history.is_empty() {
@@ -134,11 +138,11 @@ pub fn write_html(
     Ok(())
 }
 
-fn ranking_table(round: &Round) -> anyhow::Result<String> {
+fn ranking_table(rows: &[EffectResult]) -> anyhow::Result<String> {
     let mut html = String::from(
         "<table><tr><th>effect</th><th>best strength</th><th>consistent with the data</th><th>off</th><th>misfit</th><th>reduction</th><th>verdict</th><th>signature</th></tr>",
     );
-    for r in &round.ranking {
+    for r in rows {
         let class = if r.supported { " class=\"supported\"" } else { "" };
         write!(
             html,
@@ -221,6 +225,16 @@ pub fn diagnosis_text(d: &Diagnosis) -> String {
                 r.name, r.best, r.unit, r.interval.0, r.interval.1, r.error, r.reduction, r.verdict
             );
         }
+    }
+    if !d.refits.is_empty() {
+        let _ = writeln!(out, "refits, each with the other applied effects on:");
+    }
+    for r in &d.refits {
+        let _ = writeln!(
+            out,
+            "  {:<24} best {:>10.4} {:<12} ({:.4} to {:.4}) misfit {:.3}: {}",
+            r.name, r.best, r.unit, r.interval.0, r.interval.1, r.error, r.verdict
+        );
     }
     let _ = writeln!(out, "{}", d.verdict);
     out
