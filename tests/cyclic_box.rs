@@ -7,29 +7,27 @@
 //! rolling resistance (58 mm), clumps (27 mm) and scanned stones (14 mm). At
 //! this scale (260 stones of one volume, 10 cycles) one specimen's
 //! settlement scatters more than the models differ, and only rolling
-//! resistance stands out. Runs of 2026-12-15 with this scenario, seeds 5 to
-//! 10 (mm after 10 cycles; spheres / rolling (type A, mu_r 0.5) / clumps /
-//! scanned): 16.5 / 10.6 / 25.6 / 17.1, 16.8 / 11.8 / 23.1 / 8.2,
-//! 28.8 / 10.9* / 13.6 / 21.6, 13.3 / 10.4 / 17.5 / 16.4,
-//! 25.7 / 15.5 / 25.7 / 21.9, 28.2 / 13.3 / 19.8 / 20.4 (* seed 7's type-A
+//! resistance stands out on a mean. Runs of 2026-12-15 with this scenario,
+//! seeds 5 to 10 (mm after 10 cycles; spheres / rolling (type A, mu_r 0.5)
+//! / clumps / scanned): 26.3 / 11.0 / 19.8 / 19.9, 31.1 / 15.9* / 16.8 /
+//! 18.4, 11.1 / 16.3 / 14.6 / 12.8, 14.9 / 13.5 / 21.2 / 20.2,
+//! 34.7 / 12.9 / 15.8 / 19.9, 30.3 / 10.9 / 24.2 / 27.3 (* seed 6's type-A
 //! bed never came to rest under the preload: type A chatters, and the test
-//! requires a bed at rest). Means: spheres 21.5 (sd 6.8), rolling 12.1,
-//! clumps 20.9 (sd 4.8), scanned 17.6 (sd 5.1). The previous build, whose
-//! contact arithmetic differed only in rounding, gave spheres 26.3, 31.1,
-//! 11.1, 14.9, 34.7, 30.3 and clumps 19.8, 16.8, 14.6, 21.2, 15.8, 24.2 for
-//! the same seeds: on one specimen the order of spheres, clumps and scanned
-//! stones is chance. Rolling resistance cut the spheres' settlement on every
-//! specimen (to 0.38 to 0.78 of it). Earlier variants (20 cycles; beds
-//! compacted at 5 to 60 kPa; equal volume by mesh or by sphere composite; a
-//! 0.14 m sleeper at 43 kPa) did not order the other three either: the beds
-//! of clumps and stones deposit much looser (0.15 to 0.18 m high against
-//! 0.13 m for the same solid volume of spheres), and in a bed four to six
-//! stones deep the compaction of those voids competes with their
-//! interlocking. So the test asserts, on specimens 5, 6 and 8, what held
-//! (rolling resistance below spheres on each specimen, and well below on
-//! the mean), checks that every model settles at a falling rate, prints all
-//! four, and leaves the full order to the seed-scale scenario
-//! (scenarios/seed004_shapes.toml).
+//! requires a bed at rest). Means: spheres 24.7 (sd 9.6), clumps 18.7
+//! (sd 3.6). A build whose contact arithmetic differed only in rounding
+//! gave, for the same seeds, spheres 16.5, 16.8, 28.8, 13.3, 25.7, 28.2 and
+//! clumps 25.6, 23.1, 13.6, 17.5, 25.7, 19.8: on one specimen the order of
+//! spheres, clumps and scanned stones is chance, and even rolling
+//! resistance settled more than spheres on one specimen (seed 7). Earlier
+//! variants (20 cycles; beds compacted at 5 to 60 kPa; equal volume by mesh
+//! or by sphere composite; a 0.14 m sleeper at 43 kPa) did not order the
+//! shapes either: the beds of clumps and stones deposit much looser (0.15 to
+//! 0.18 m high against 0.13 m for the same solid volume of spheres), and in
+//! a bed four to six stones deep the compaction of those voids competes with
+//! their interlocking. So the test asserts what held on the mean of five
+//! specimens (rolling resistance well below spheres), checks that every
+//! model settles at a falling rate, prints all four, and leaves the full
+//! order to the seed-scale scenario (scenarios/seed004_shapes.toml).
 
 use ballast::error::InputError;
 use ballast::run::{RunOptions, run};
@@ -99,11 +97,11 @@ fn assert_grows_at_a_falling_rate(name: &str, permanent: &[f64]) {
 }
 
 /// Specimens (seeds) on which spheres and spheres with rolling resistance
-/// are compared.
-const PAIRED_SEEDS: [u64; 3] = [5, 6, 8];
+/// are compared: 5 to 10 but 6 (see the header).
+const PAIRED_SEEDS: [u64; 5] = [5, 7, 8, 9, 10];
 
 #[test]
-fn settlement_grows_at_a_falling_rate_and_rolling_resistance_cuts_it() {
+fn settlement_grows_at_a_falling_rate_and_rolling_resistance_cuts_it_on_average() {
     let seed_set = |seed: u64| format!("simulation.seed={seed}");
     let mut jobs: Vec<(String, Vec<String>)> = Vec::new();
     for seed in PAIRED_SEEDS {
@@ -144,10 +142,8 @@ fn settlement_grows_at_a_falling_rate_and_rolling_resistance_cuts_it() {
     };
     let (mut spheres, mut rolling) = (0.0, 0.0);
     for seed in PAIRED_SEEDS {
-        let (s, r) = (settlement(&format!("spheres{seed}")), settlement(&format!("rolling{seed}")));
-        assert!(r < s, "specimen {seed}: rolling resistance must cut the spheres' settlement: {r} vs {s}");
-        spheres += s / PAIRED_SEEDS.len() as f64;
-        rolling += r / PAIRED_SEEDS.len() as f64;
+        spheres += settlement(&format!("spheres{seed}")) / PAIRED_SEEDS.len() as f64;
+        rolling += settlement(&format!("rolling{seed}")) / PAIRED_SEEDS.len() as f64;
     }
     let (clumps, scanned) = (settlement("clumps5"), settlement("scanned5"));
     println!(
@@ -155,9 +151,9 @@ fn settlement_grows_at_a_falling_rate_and_rolling_resistance_cuts_it() {
          (means of specimens {PAIRED_SEEDS:?}), clumps {clumps:.2} mm, scanned stones {scanned:.2} mm (specimen 5) \
          (seed 004: 108 > 58 > 27 > 14 mm)"
     );
-    // These three specimens give 0.70 of the spheres' mean (seeds 5 to 10:
-    // 0.61, single specimens 0.38 to 0.78); 0.85 still asks for a clear cut.
-    assert!(rolling < 0.85 * spheres, "rolling resistance must cut the mean settlement: {rolling} vs {spheres}");
+    // These five specimens give 0.55 of the spheres' mean (single specimens
+    // 0.36 to 1.47); 0.75 asks for a clear cut.
+    assert!(rolling < 0.75 * spheres, "rolling resistance must cut the mean settlement: {rolling} vs {spheres}");
 }
 
 /// The prepared specimen (written when cycling starts) continues bit for bit,

@@ -206,13 +206,15 @@ fn two_hidden_effects_are_recovered_by_the_greedy_rounds() {
     applied.sort();
     assert_eq!(applied, ["contact_stiffness", "rolling_resistance"], "verdict: {}", d.verdict);
     // On this rig rolling resistance and contact stiffness trade off: both
-    // raise the pre-peak stiffness and the peak. In the run that set this
-    // test up, round 1 put mu_r at 0.50 (top of its range) because it also
-    // made up for the softer contacts; refitted with the stiffness on it
-    // stayed at 0.50 with an interval 0.31 to 0.50 and misfit 0.19, while
-    // (0.3, 1.54) gives 1.89, still inside the floor 2.5. So the test asks
-    // that the data accept the true mu_r with the other effect on: the
-    // refit's misfit at 0.3, interpolated between its trials, within the floor.
+    // raise the pre-peak stiffness and the peak. Round 1 puts mu_r at 0.50
+    // (top of its range, interval 0.28 to 0.50) because it also makes up for
+    // the softer contacts; refitted with the stiffness on it came back at
+    // 0.40 (0.16 to 0.50), the stiffness at 1.44, misfit 0.24 (floor 2.41).
+    // A build that differed only in rounding (other specimens) kept 0.50
+    // with an interval of 0.31 to 0.50, yet its misfit at 0.3 was 1.89,
+    // inside the floor. So the test asks that the data accept the true mu_r
+    // with the other effect on: the refit's misfit at 0.3, interpolated
+    // between its trials, within the floor.
     let refit = d.refits.iter().find(|r| r.name == "rolling_resistance").expect("each applied effect is refitted");
     let at_true = misfit_at(&refit.trials, 0.3);
     println!("refit misfit at mu_r = 0.3: {at_true:.3} (floor {:.3})", d.noise.floor);

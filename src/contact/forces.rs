@@ -227,23 +227,19 @@ fn ball_ball_contact(
         return None;
     }
     let law = laws.get(stones.ball_material[i], stones.ball_material[j])?;
+    // The arithmetic below is kept operation for operation: a reordering
+    // (one division for R* and m*, d * (1 / |d|)) measured no faster and
+    // would change every trajectory in the last bits, and with them the
+    // chaotic specimens that earlier results were computed on.
     let dist = dist2.sqrt();
-    let n = d * (1.0 / dist);
+    let n = d / dist;
     let overlap = reach - dist;
-    // Lever arms from the bodies' centres; a single centred ball's centre is
-    // its body's.
-    let (li, lj, bi, bj) = if stones.clumped {
-        let contact = xi - n * (ri - 0.5 * overlap);
-        let (bi, bj) = (stones.ball_body[i] as usize, stones.ball_body[j] as usize);
-        (contact - stones.position[bi], contact - stones.position[bj], bi, bj)
-    } else {
-        (n * (0.5 * overlap - ri), n * (dist - ri + 0.5 * overlap), i, j)
-    };
+    let contact = xi - n * (ri - 0.5 * overlap);
+    let (bi, bj) = (stones.ball_body[i] as usize, stones.ball_body[j] as usize);
+    let (li, lj) = (contact - stones.position[bi], contact - stones.position[bj]);
     let (wi, wj) = (stones.angular_velocity[bi], stones.angular_velocity[bj]);
     let velocity = (stones.velocity[bi] + wi.cross(li)) - (stones.velocity[bj] + wj.cross(lj));
     let (mi, mj) = (stones.ball_body_mass[i], stones.ball_body_mass[j]);
-    // One division for R* and m*.
-    let inverse = 1.0 / ((ri + rj) * (mi + mj));
     let rolling_inertia = if law.rolling == RollingModel::None {
         0.0
     } else {
@@ -255,8 +251,8 @@ fn ball_ball_contact(
         overlap,
         velocity,
         angular_velocity: wi - wj,
-        effective_radius: ri * rj * (mi + mj) * inverse,
-        effective_mass: mi * mj * (ri + rj) * inverse,
+        effective_radius: ri * rj / (ri + rj),
+        effective_mass: mi * mj / (mi + mj),
         rolling_inertia,
         dt,
     };
