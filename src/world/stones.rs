@@ -152,24 +152,19 @@ impl Stones {
         let (force, torque, mass, inertia) = (&self.force, &self.torque, &self.mass, &self.inertia);
         let compare = reference.len() == self.ball_position.len();
         let len = part_len(self.position.len(), parts);
-        let items: Vec<_> = self
-            .position
-            .chunks_mut(len)
-            .zip(self.orientation.chunks_mut(len))
-            .zip(self.velocity.chunks_mut(len).zip(self.angular_velocity.chunks_mut(len)))
-            .zip(self.ball_position.chunks_mut(len))
-            .enumerate()
-            .collect();
+        let items: Vec<_> =
+            body_parts(len, &mut self.position, &mut self.orientation, &mut self.velocity, &mut self.angular_velocity)
+                .zip(self.ball_position.chunks_mut(len))
+                .enumerate()
+                .collect();
         let parts = team.map(items, |(part, (((xs, qs), (vs, ws)), balls))| {
             let (mut bad, mut moved2): (Option<usize>, Real) = (None, 0.0);
             let bodies = xs.iter_mut().zip(qs.iter_mut()).zip(vs.iter_mut().zip(ws.iter_mut())).zip(balls.iter_mut());
             for (k, (((x, q), (v, w)), ball)) in bodies.enumerate() {
                 let b = part * len + k;
-                kick(v, w, force[b], torque[b], mass[b], inertia[b], *q, 0.5 * dt);
-                *x += *v * dt;
-                rotate(q, *w, dt);
+                let finite = kick_and_drift(x, q, v, w, (force[b], torque[b]), (mass[b], inertia[b]), dt);
                 *ball = *x;
-                if bad.is_none() && !(x.is_finite() && v.is_finite() && w.is_finite()) {
+                if bad.is_none() && !finite {
                     bad = Some(b);
                 }
                 moved2 = moved2.max(if compare { x.distance_squared(reference[b]) } else { Real::INFINITY });
@@ -186,22 +181,17 @@ impl Stones {
     pub fn begin_step(&mut self, dt: Real, team: &Team, parts: usize) -> Option<usize> {
         let (force, torque, mass, inertia) = (&self.force, &self.torque, &self.mass, &self.inertia);
         let len = part_len(self.position.len(), parts);
-        let items: Vec<_> = self
-            .position
-            .chunks_mut(len)
-            .zip(self.orientation.chunks_mut(len))
-            .zip(self.velocity.chunks_mut(len).zip(self.angular_velocity.chunks_mut(len)))
-            .enumerate()
-            .collect();
+        let items: Vec<_> =
+            body_parts(len, &mut self.position, &mut self.orientation, &mut self.velocity, &mut self.angular_velocity)
+                .enumerate()
+                .collect();
         let bad = team.map(items, |(part, ((xs, qs), (vs, ws)))| {
             let bodies = xs.iter_mut().zip(qs.iter_mut()).zip(vs.iter_mut().zip(ws.iter_mut()));
             let mut bad = None;
             for (k, ((x, q), (v, w))) in bodies.enumerate() {
                 let b = part * len + k;
-                kick(v, w, force[b], torque[b], mass[b], inertia[b], *q, 0.5 * dt);
-                *x += *v * dt;
-                rotate(q, *w, dt);
-                if bad.is_none() && !(x.is_finite() && v.is_finite() && w.is_finite()) {
+                let finite = kick_and_drift(x, q, v, w, (force[b], torque[b]), (mass[b], inertia[b]), dt);
+                if bad.is_none() && !finite {
                     bad = Some(b);
                 }
             }
@@ -237,6 +227,38 @@ pub fn kick(v: &mut Vec3, w: &mut Vec3, force: Vec3, torque: Vec3, mass: Real, i
         let dwb = (tb - wb.cross(inertia * wb)) / inertia;
         *w += q * (dwb * h);
     }
+}
+
+/// Positions, orientations, velocities and angular velocities of the bodies,
+/// in parts of `len`.
+type BodyPart<'a> = ((&'a mut [Vec3], &'a mut [Quat]), (&'a mut [Vec3], &'a mut [Vec3]));
+
+fn body_parts<'a>(
+    len: usize,
+    x: &'a mut [Vec3],
+    q: &'a mut [Quat],
+    v: &'a mut [Vec3],
+    w: &'a mut [Vec3],
+) -> impl Iterator<Item = BodyPart<'a>> {
+    x.chunks_mut(len).zip(q.chunks_mut(len)).zip(v.chunks_mut(len).zip(w.chunks_mut(len)))
+}
+
+/// The opening half kick and the drift of one body with its (force, torque)
+/// and (mass, principal inertia); false once its state is no longer finite.
+#[inline(always)]
+fn kick_and_drift(
+    x: &mut Vec3,
+    q: &mut Quat,
+    v: &mut Vec3,
+    w: &mut Vec3,
+    (force, torque): (Vec3, Vec3),
+    (mass, inertia): (Real, Vec3),
+    dt: Real,
+) -> bool {
+    kick(v, w, force, torque, mass, inertia, *q, 0.5 * dt);
+    *x += *v * dt;
+    rotate(q, *w, dt);
+    x.is_finite() && v.is_finite() && w.is_finite()
 }
 
 /// q <- q + dt/2 (omega, 0) q, renormalised: the exponential map to second
