@@ -6,6 +6,7 @@
 //! job (as OpenMP's active wait and MPI's polling do) and only then park.
 //! Jobs are lists of items, each handed to exactly one task; results come
 //! back in item order, so reductions do not depend on the thread count.
+//! A task must not hand work to the team it runs on (jobs do not nest).
 
 use std::any::Any;
 use std::panic::{AssertUnwindSafe, catch_unwind};

@@ -1,9 +1,9 @@
 //! One force pass: every candidate contact evaluated at the current positions,
 //! then one sum per body in a fixed order, so the forces are bitwise the same
-//! for any thread count. On one thread each pair adds its force straight into
-//! per-ball sums (pair order); on several, pairs write their forces in
-//! parallel and each ball gathers its pairs in pair order: the same additions
-//! in the same order.
+//! for any thread count. Each pair adds its force straight into per-ball sums
+//! in pair order; with several threads the pairs are cut into ranges, and a
+//! ball whose pairs straddle a cut gathers them afterwards, in pair order
+//! (`PairPartition`): the same additions in the same order.
 
 use super::law::{ContactFrame, ContactHistory, PairTable, RollingModel};
 use super::neighbor_list::NeighborList;

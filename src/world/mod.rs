@@ -21,9 +21,9 @@ use serde::{Deserialize, Serialize};
 use stones::Stones;
 use structures::{Structures, SurfaceFrame};
 
-/// Balls plus candidate pairs below which a step runs on one thread: waking
-/// a second thread costs more than it saves on so little work. Both paths
-/// give bitwise the same forces.
+/// Balls plus candidate pairs below which a step runs on one thread: handing
+/// phases to a second thread costs more than it saves on so little work.
+/// Either way the forces are bitwise the same.
 pub const PARALLEL_WORK: usize = 6000;
 
 /// Ball–surface candidates per part of the surface phase.
