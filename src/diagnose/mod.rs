@@ -189,14 +189,15 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             let on = Current { evaluation: &current, on_baseline_specimen };
             let (mut result, evaluation) =
                 fit_effect(&evaluator, effect.as_ref(), &model, current.specimen.as_deref(), &on, &noise);
-            let kept = result.error < current_misfit && evaluation.is_some();
-            result.supported = kept;
-            result.verdict = if kept {
-                format!("refitted with the others on: {:.4} instead of {:.4}", result.best, applied[k].strength)
-            } else {
-                format!("refit no better: {:.4} kept", applied[k].strength)
+            let better = evaluation.filter(|_| result.error < current_misfit);
+            result.supported = better.is_some();
+            result.verdict = match &better {
+                Some(_) => {
+                    format!("refitted with the others on: {:.4} instead of {:.4}", result.best, applied[k].strength)
+                }
+                None => format!("refit no better: {:.4} kept", applied[k].strength),
             };
-            if let (true, Some(evaluation)) = (kept, evaluation) {
+            if let Some(evaluation) = better {
                 applied[k].strength = result.best;
                 applied[k].overrides = effect.overrides(&model, result.best);
                 current_misfit = result.error;
@@ -204,7 +205,6 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             }
             refits.push(result);
         }
-        evaluator.base = user_base.iter().cloned().chain(applied.iter().flat_map(|a| a.overrides.clone())).collect();
     }
     let verdict = conclude(&applied, baseline_misfit, current_misfit, &noise);
     Ok(Diagnosis {

@@ -265,7 +265,6 @@ impl World {
         self.bonds.iter().filter(|b| !b.intact).count()
     }
 
-    /// Work share per thread for this step's passes (usize::MAX: serial).
     /// How many parts each phase of a step is cut into: one per thread of
     /// the calling rayon pool, or 1 (this thread) below `parallel_work`. The
     /// team is (re)made to match.
