@@ -8,7 +8,7 @@ use crate::output::series::{Series, SeriesWriter};
 use crate::output::{plot, summary, vtk};
 use crate::replay::{Checkpoint, CheckpointView, Schedule, state_hash};
 use crate::rig::Rig;
-use crate::scenario::{self, LoadedScenario};
+use crate::scenario::{self, LoadedScenario, spec_of_template};
 use crate::world::World;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -190,6 +190,29 @@ fn resume(loaded: &LoadedScenario, path: &Path) -> anyhow::Result<(World, Rig, S
     // extra force pass here would advance the contact histories twice.
     world.laws = laws;
     world.materials = materials;
+    // A scenario that makes the clumps breakable continues the specimen's
+    // rigid clumps as bonded ones where they lie (rather than ignoring its
+    // bonds); bonds that would have broken in the preparation are missing.
+    let s = &loaded.scenario;
+    let converted = world.bond_rigid_clumps(|template, material| {
+        spec_of_template(s, &template.name).and_then(|spec| scenario::bond_params(spec, material))
+    });
+    if converted > 0 {
+        warnings.push(format!(
+            "{converted} rigid clumps of {} continue as breakable (bonded) clumps, as {} defines their shape",
+            path.display(),
+            loaded.path.display()
+        ));
+        // The step is the checkpoint's; a stiff bond may need a shorter one.
+        let limit = crate::timestep::bond_limit(&world);
+        if world.dt > 2.5 * limit {
+            warnings.push(format!(
+                "the checkpoint's time step {:.3e} s is above half the critical step of its stiffest bond ({:.3e} s): prepare a new specimen with these bonds (and simulation.dt <= {limit:.3e} s) instead",
+                world.dt,
+                5.0 * limit
+            ));
+        }
+    }
     Ok((world, rig, c.schedule, warnings))
 }
 

@@ -6,6 +6,7 @@
 use crate::contact::law::{NormalModel, PairTable};
 use crate::material::Material;
 use crate::math::Real;
+use crate::world::World;
 use std::f64::consts::PI;
 
 /// Fraction of the Rayleigh time used by default (DESIGN.md §4).
@@ -92,13 +93,9 @@ pub fn analyse(
 }
 
 impl TimeStepReport {
-    /// Tightens the report for bonds between spheres of radius `r` (the
-    /// bond's undamped critical step is 2 sqrt(m*/K), K = k_n A).
-    pub fn include_bond(&mut self, params: &crate::contact::bond::BondParams, r: Real, density: Real) {
-        let area = PI * (params.radius_ratio * r).powi(2);
-        let stiffness = params.modulus / (2.0 * r) * area;
-        let m_eff = 0.5 * 4.0 / 3.0 * PI * r.powi(3) * density;
-        self.bond_limit = self.bond_limit.min(0.2 * 2.0 * (m_eff / stiffness).sqrt());
+    /// Tightens the report for the world's bonds.
+    pub fn include_bonds(&mut self, world: &World) {
+        self.bond_limit = self.bond_limit.min(bond_limit(world));
         self.recommended = self.recommended.min(self.bond_limit);
     }
 
@@ -134,4 +131,23 @@ impl TimeStepReport {
             None
         }
     }
+}
+
+/// A fifth of the critical step of the world's stiffest bond (infinite
+/// without bonds), s: a bond between spheres of radius r (the smaller) has
+/// the undamped critical step 2 sqrt(m*/K), K = k_n A.
+pub fn bond_limit(world: &World) -> Real {
+    let s = &world.stones;
+    let mut limit = Real::INFINITY;
+    for bond in &world.bonds {
+        let params = &world.bond_params[bond.params as usize];
+        let r = bond.balls.iter().map(|&b| s.ball_radius[b as usize]).fold(Real::INFINITY, Real::min);
+        let body = s.ball_body[bond.balls[0] as usize] as usize;
+        let density = s.mass[body] / world.templates[s.shape[body] as usize].volume;
+        let area = PI * (params.radius_ratio * r).powi(2);
+        let stiffness = params.modulus / (2.0 * r) * area;
+        let m_eff = 0.5 * 4.0 / 3.0 * PI * r.powi(3) * density;
+        limit = limit.min(0.2 * 2.0 * (m_eff / stiffness).sqrt());
+    }
+    limit
 }

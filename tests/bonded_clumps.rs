@@ -156,3 +156,42 @@ fn scenario_bonds_table_builds_breakable_clumps() {
         built.timestep.bond_limit
     );
 }
+
+/// A prepared specimen's rigid clumps made breakable where they lie (the
+/// breakage what-if of `diagnose`): every ball keeps its index, position and
+/// velocity, the mass and the momentum stay the same, the other stones are
+/// copied bit for bit, and the new bonds start unstressed, so a clump in
+/// free flight stays whole at its rigid distances.
+#[test]
+fn rigid_clumps_become_bonded_clumps_where_they_lie() {
+    let spec = InteractionSpec::new(0.5, 0.5);
+    let mut w = world(vec![material("rock", 1e9, 0.25, RHO), rigid()], &spec, Vec3::ZERO, 1e-6);
+    let spheres =
+        [Sphere { centre: Vec3::new(-R, 0.0, 0.0), radius: R }, Sphere { centre: Vec3::new(R, 0.0, 0.0), radius: R }];
+    let pair = w.add_template(ShapeTemplate::clump("pair", &spheres, &ClumpOptions::default()).unwrap());
+    let single = w.add_template(ShapeTemplate::sphere("single", R));
+    let mut at = Placement::at_rest(Vec3::new(0.0, 0.0, 0.0), Quat::from_rotation_z(0.3));
+    at.velocity = Vec3::new(0.1, -0.2, 0.05);
+    at.angular_velocity = Vec3::new(0.0, 0.0, 3.0);
+    w.add_stone(pair, 0, at);
+    w.add_stone(single, 0, Placement::at_rest(Vec3::new(0.0, 0.1, 0.0), Quat::IDENTITY));
+    w.run(10).unwrap();
+    let (balls, mass) = (w.stones.ball_position.clone(), w.stones.mass.iter().sum::<Real>());
+    let momentum = w.stones.velocity[0] * w.stones.mass[0];
+    let single_state = (w.stones.position[1], w.stones.velocity[1], w.stones.mass[1]);
+
+    let converted = w.bond_rigid_clumps(|t, _| (t.name == "pair").then(|| params(1e12, 0.0)));
+    assert_eq!(converted, 1);
+    assert_eq!(w.stones.len(), 3, "two sphere bodies and the single stone");
+    assert_eq!(w.stones.ball_position, balls, "balls keep their indices and places");
+    assert_eq!(w.bonds.len(), 1);
+    assert!((w.stones.mass.iter().sum::<Real>() - mass).abs() < 1e-12 * mass);
+    let new_momentum = w.stones.velocity[0] * w.stones.mass[0] + w.stones.velocity[1] * w.stones.mass[1];
+    assert!((new_momentum - momentum).length() < 1e-12 * momentum.length());
+    assert_eq!((w.stones.position[2], w.stones.velocity[2], w.stones.mass[2]), single_state);
+
+    w.run(20_000).unwrap();
+    assert_eq!(w.broken_bonds(), 0);
+    let d = w.stones.ball_position[0].distance(w.stones.ball_position[1]);
+    assert!((d - 2.0 * R).abs() < 1e-4 * R, "the spinning pair's spheres at {d}, bonded at {}", 2.0 * R);
+}

@@ -27,11 +27,21 @@ pub struct NeighborList {
     pub ball_pairs: Vec<u32>,
     /// Ball positions at the last build.
     pub reference: Vec<Vec3>,
+    /// At least the largest distance a ball has moved from `reference`:
+    /// measured, plus each step's fastest drift since (so most steps need
+    /// not compare positions with the reference).
+    #[serde(default = "unknown_travel")]
+    pub travel_bound: Real,
     /// Number of builds so far.
     pub builds: u64,
     /// The pairs' cut between threads, made once per build.
     #[serde(skip)]
     pub partition: Option<PairPartition>,
+}
+
+/// A checkpoint without a travel bound measures before its first step.
+fn unknown_travel() -> Real {
+    Real::INFINITY
 }
 
 /// Largest displacement of any ball since the positions `reference`.
@@ -169,6 +179,7 @@ impl NeighborList {
         self.pairs = pairs;
         self.index_balls(n);
         self.reference = positions.to_vec();
+        self.travel_bound = 0.0;
         self.builds += 1;
     }
 

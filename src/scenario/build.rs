@@ -89,13 +89,7 @@ pub fn build_world(loaded: &LoadedScenario) -> InputResult<BuiltWorld> {
     let stone_materials: Vec<u16> = balls.iter().map(|b| b.0).collect();
     let walls: Vec<u16> = (0..world.materials.len() as u16).filter(|m| !stone_materials.contains(m)).collect();
     let mut report = timestep::analyse(&balls, &walls, &world.materials, &world.laws, impact_speed);
-    for bond in &world.bonds {
-        let r = bond.balls.iter().map(|&b| world.stones.ball_radius[b as usize]).fold(Real::INFINITY, Real::min);
-        let density = world.stones.mass[world.stones.ball_body[bond.balls[0] as usize] as usize]
-            / world.templates[world.stones.shape[world.stones.ball_body[bond.balls[0] as usize] as usize] as usize]
-                .volume;
-        report.include_bond(&world.bond_params[bond.params as usize], r, density);
-    }
+    report.include_bonds(&world);
     let mut warnings = Vec::new();
     world.dt = match s.simulation.dt {
         Some(dt) => {
@@ -258,15 +252,11 @@ fn add_fill(
         positions.extend(layer_positions);
     }
     let velocity = Vec3::from_array(fill.velocity);
-    // The spec a (possibly graded, "name@size") template came from.
-    let spec_of = |world: &World, template: u32| {
-        let name = &world.templates[template as usize].name;
-        s.shapes.iter().find(|x| name == x.name() || name.starts_with(&format!("{}@", x.name())))
-    };
     for (&shape, position) in chosen.iter().zip(positions) {
         let orientation = if fill.random_orientation { random_orientation(rng) } else { Quat::IDENTITY };
         let at = Placement { position, orientation, velocity, angular_velocity: Vec3::ZERO };
-        match spec_of(world, shape).and_then(|spec| bond_params(spec, &world.materials[material as usize])) {
+        let spec = spec_of_template(s, &world.templates[shape as usize].name);
+        match spec.and_then(|spec| bond_params(spec, &world.materials[material as usize])) {
             Some(params) => {
                 world.add_bonded_clump(shape, material, at, params);
             }
@@ -276,6 +266,11 @@ fn add_fill(
         }
     }
     Ok(())
+}
+
+/// The shape spec a (possibly graded, "name@size") template came from.
+pub fn spec_of_template<'a>(scenario: &'a Scenario, template: &str) -> Option<&'a ShapeSpec> {
+    scenario.shapes.iter().find(|x| template == x.name() || template.starts_with(&format!("{}@", x.name())))
 }
 
 /// The bond parameters of a breakable clump shape (None for rigid shapes).

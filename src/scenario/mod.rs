@@ -7,7 +7,7 @@ mod overrides;
 mod spec;
 mod validate;
 
-pub use build::{BuiltWorld, build_world, materials_and_laws};
+pub use build::{BuiltWorld, bond_params, build_world, materials_and_laws, spec_of_template};
 pub use overrides::apply_override;
 pub use spec::*;
 

@@ -2,8 +2,9 @@
 //! own, glued to its touching or overlapping neighbours by parallel bonds.
 
 use super::World;
-use super::stones::Placement;
+use super::stones::{Placement, Stones};
 use crate::contact::bond::{Bond, BondParams};
+use crate::material::Material;
 use crate::math::Real;
 use crate::shape::ShapeTemplate;
 use std::f64::consts::PI;
@@ -17,14 +18,70 @@ impl World {
     /// (so the clump weighs what the rigid clump weighs), and a bond between
     /// every pair of spheres that touch or overlap. Returns the new bodies.
     pub fn add_bonded_clump(&mut self, shape: u32, material: u16, at: Placement, params: BondParams) -> Vec<usize> {
-        let template = self.templates[shape as usize].clone();
-        let params_index = match self.bond_params.iter().position(|p| *p == params) {
-            Some(k) => k,
+        let params = self.bond_params_index(params);
+        let bodies = self.push_bonded_clump(shape, material, at, params);
+        self.invalidate();
+        bodies
+    }
+
+    /// Makes the rigid clumps of the world breakable where `params_of` gives
+    /// bond parameters for their template and material: each becomes bonded
+    /// spheres at its balls' places, moving as it moved, so a prepared
+    /// specimen can be continued with breakable stones. Balls keep their
+    /// indices (and contacts their histories); bodies are renumbered.
+    /// Returns how many stones were converted.
+    pub fn bond_rigid_clumps(&mut self, params_of: impl Fn(&ShapeTemplate, &Material) -> Option<BondParams>) -> usize {
+        let old = std::mem::take(&mut self.stones);
+        let mut converted = 0;
+        for b in 0..old.len() {
+            let shape = old.shape[b];
+            let template = &self.templates[shape as usize];
+            let material = old.material[b];
+            let params =
+                if template.spheres.len() > 1 { params_of(template, &self.materials[material as usize]) } else { None };
+            match params {
+                Some(params) => {
+                    let params = self.bond_params_index(params);
+                    let at = Placement {
+                        position: old.position[b],
+                        orientation: old.orientation[b],
+                        velocity: old.velocity[b],
+                        angular_velocity: old.angular_velocity[b],
+                    };
+                    self.push_bonded_clump(shape, material, at, params);
+                    converted += 1;
+                }
+                None => {
+                    self.stones.push_copy(&old, b);
+                }
+            }
+        }
+        if converted > 0 {
+            // The new bodies need their forces before the next half kick:
+            // one force pass more, which also advances the contacts'
+            // tangential springs by one step (a ~1e-5 relative perturbation
+            // over a test of ~1e5 steps).
+            self.invalidate();
+        } else {
+            self.stones = old;
+        }
+        converted
+    }
+
+    /// The index of `params` in the world's bond parameter list, added if new.
+    fn bond_params_index(&mut self, params: BondParams) -> u32 {
+        match self.bond_params.iter().position(|p| *p == params) {
+            Some(k) => k as u32,
             None => {
                 self.bond_params.push(params);
-                self.bond_params.len() - 1
+                (self.bond_params.len() - 1) as u32
             }
-        };
+        }
+    }
+
+    /// The bodies and bonds of one breakable clump (see `add_bonded_clump`).
+    fn push_bonded_clump(&mut self, shape: u32, material: u16, at: Placement, params: u32) -> Vec<usize> {
+        let template = self.templates[shape as usize].clone();
         let sphere_volume: Real = template.spheres.iter().map(|s| 4.0 / 3.0 * PI * s.radius.powi(3)).sum();
         let density = self.materials[material as usize].density * template.volume / sphere_volume;
         let mut bodies = Vec::with_capacity(template.spheres.len());
@@ -40,14 +97,14 @@ impl World {
             let t = self.templates[sphere_shape as usize].clone();
             bodies.push(self.stones.add(&t, sphere_shape, material, density, placement));
         }
+        let ball = |stones: &Stones, k: usize| stones.ball_start[bodies[k]];
         for (a, sa) in template.spheres.iter().enumerate() {
             for (b, sb) in template.spheres.iter().enumerate().skip(a + 1) {
                 let distance = sa.centre.distance(sb.centre);
                 if distance < (sa.radius + sb.radius) * (1.0 + BOND_GAP) {
-                    let ball = |k: usize| self.stones.ball_start[bodies[k]];
                     self.bonds.push(Bond {
-                        balls: [ball(a), ball(b)],
-                        params: params_index as u32,
+                        balls: [ball(&self.stones, a), ball(&self.stones, b)],
+                        params,
                         rest_length: distance,
                         shear_force: Default::default(),
                         twist_moment: 0.0,
@@ -57,7 +114,6 @@ impl World {
                 }
             }
         }
-        self.invalidate();
         bodies
     }
 

@@ -9,7 +9,7 @@ pub mod structures;
 use crate::contact::bond::{Bond, BondParams};
 use crate::contact::forces::{self, BallSums, ContactResult, NO_CONTACT, Worst};
 use crate::contact::law::PairTable;
-use crate::contact::neighbor_list::NeighborList;
+use crate::contact::neighbor_list::{NeighborList, max_displacement};
 use crate::contact::surface_list::SurfaceContacts;
 use crate::material::Material;
 use crate::math::{Real, Vec3};
@@ -25,6 +25,9 @@ use structures::{Structures, SurfaceFrame};
 /// phases to a second thread costs more than it saves on so little work.
 /// Either way the forces are bitwise the same.
 pub const PARALLEL_WORK: usize = 6000;
+
+/// Relative to the skin, more than the rounding of a travel bound's sum.
+const TRAVEL_SLACK: Real = 1e-6;
 
 /// Ball–surface candidates per part of the surface phase.
 const SURFACE_PART: usize = 512;
@@ -132,16 +135,16 @@ impl World {
         let parts = self.parts();
         // The structures step on last step's loads.
         self.structures.step(dt, self.gravity);
-        let (stones, reference, team) = (&mut self.stones, &self.neighbors.reference, &self.team);
-        let (bad_body, moved) = if stones.clumped {
-            (stones.begin_step(dt, team, parts), None)
+        let (bad_body, balls_placed) = if self.stones.clumped {
+            (self.stones.begin_step(dt, &self.team, parts), false)
         } else {
-            let (bad, moved) = stones.begin_step_single_balls(dt, reference, team, parts);
-            (bad, Some(moved))
+            let (bad, speed) = self.stones.begin_step_single_balls(dt, &self.team, parts);
+            self.neighbors.travel_bound += speed * dt;
+            (bad, true)
         };
         self.time += dt;
         self.step_count += 1;
-        self.force_pass(Some(dt), bad_body, moved)
+        self.force_pass(Some(dt), bad_body, balls_placed)
     }
 
     /// Runs `steps` steps.
@@ -155,26 +158,25 @@ impl World {
     /// Contact forces at the current positions into `stones.force/torque`
     /// and the structures' `contact_force/torque`.
     pub fn compute_forces(&mut self) -> Result<(), Box<BlowUp>> {
-        self.force_pass(None, None, None)
+        self.force_pass(None, None, false)
     }
 
     /// Contacts at the current positions, forces per body and, with `kick`,
     /// the closing half kick; stops at the first sign of instability.
-    /// `moved`: how far the balls have moved since the list's reference, when
-    /// the caller has already placed them.
+    /// `balls_placed`: the caller has placed the balls and kept the
+    /// neighbour list's travel bound.
     fn force_pass(
         &mut self,
         kick: Option<Real>,
         bad_body: Option<usize>,
-        moved: Option<Real>,
+        balls_placed: bool,
     ) -> Result<(), Box<BlowUp>> {
         let parts = self.parts();
-        let ball_move = match moved {
-            Some(m) => m,
-            None => self.stones.update_balls(&self.neighbors.reference, &self.team, parts),
-        };
+        if !balls_placed {
+            self.neighbors.travel_bound = self.stones.update_balls(&self.neighbors.reference, &self.team, parts);
+        }
         self.frames = self.structures.frames();
-        self.refresh_contact_lists(ball_move);
+        self.refresh_contact_lists();
         let (stones, laws, dt, frames, team) = (&self.stones, &self.laws, self.dt, &self.frames, &self.team);
         let worst_pair = forces::ball_ball(
             stones,
@@ -277,10 +279,21 @@ impl World {
         threads
     }
 
-    fn refresh_contact_lists(&mut self, ball_move: Real) {
+    fn refresh_contact_lists(&mut self) {
         let surface_move = self.surface_contacts.max_displacement(&self.frames);
         let skin = self.neighbors.skin;
-        if self.contacts_stale || ball_move > 0.5 * skin || ball_move + surface_move > skin {
+        let too_far = |ball_move: Real| ball_move > 0.5 * skin || ball_move + surface_move > skin;
+        let mut rebuild = self.contacts_stale;
+        // The travel bound exceeds the balls' true displacement by the
+        // rounding of its sum at most; where it cannot rule a rebuild out,
+        // the displacement is measured (the same decision as measuring on
+        // every step).
+        if !rebuild && too_far(self.neighbors.travel_bound + TRAVEL_SLACK * skin) {
+            let measured = max_displacement(&self.stones.ball_position, &self.neighbors.reference);
+            self.neighbors.travel_bound = measured;
+            rebuild = too_far(measured);
+        }
+        if rebuild {
             let s = &self.stones;
             self.neighbors.rebuild(&s.ball_position, &s.ball_radius, &s.ball_body);
             self.neighbors.rest_overlap = bonded_overlaps(&self.bonds, &self.neighbors.pairs, &s.ball_radius);

@@ -38,8 +38,9 @@ pub struct Stones {
     pub ball_body_mass: Vec<Real>,
     /// Rolling inertia of the ball about its contact: I_body + m r^2.
     pub ball_rolling_inertia: Vec<Real>,
-    /// Some body has several balls or an off-centre one (else ball k is
-    /// body k's centre, and a step updates both in one pass).
+    /// Some body has several balls, an off-centre one or unequal principal
+    /// moments (else ball k is body k's centre, its orientation enters no
+    /// force, and a step updates both in one pass).
     #[serde(default)]
     pub clumped: bool,
 }
@@ -90,7 +91,7 @@ impl Stones {
         if self.ball_start.is_empty() {
             self.ball_start.push(0);
         }
-        self.clumped |= template.spheres.len() != 1 || template.spheres[0].centre != Vec3::ZERO;
+        self.clumped |= template.spheres.len() != 1 || template.spheres[0].centre != Vec3::ZERO || !isotropic(inertia);
         let mean_inertia = (inertia.x + inertia.y + inertia.z) / 3.0;
         for sphere in &template.spheres {
             self.ball_position.push(at.position + at.orientation * sphere.centre);
@@ -101,6 +102,38 @@ impl Stones {
             self.ball_body_mass.push(mass);
             let lever = sphere.centre.length() + sphere.radius;
             self.ball_rolling_inertia.push(mean_inertia + mass * lever * lever);
+        }
+        self.ball_start.push(self.ball_radius.len() as u32);
+        body
+    }
+
+    /// Appends a copy of `other`'s body `b` with its balls, bit for bit.
+    pub fn push_copy(&mut self, other: &Stones, b: usize) -> usize {
+        let body = self.len();
+        self.position.push(other.position[b]);
+        self.velocity.push(other.velocity[b]);
+        self.orientation.push(other.orientation[b]);
+        self.angular_velocity.push(other.angular_velocity[b]);
+        self.force.push(other.force[b]);
+        self.torque.push(other.torque[b]);
+        self.mass.push(other.mass[b]);
+        self.inertia.push(other.inertia[b]);
+        self.shape.push(other.shape[b]);
+        self.material.push(other.material[b]);
+        if self.ball_start.is_empty() {
+            self.ball_start.push(0);
+        }
+        let balls = other.ball_start[b] as usize..other.ball_start[b + 1] as usize;
+        self.clumped |=
+            balls.len() != 1 || other.ball_offset[balls.start] != Vec3::ZERO || !isotropic(other.inertia[b]);
+        for k in balls {
+            self.ball_position.push(other.ball_position[k]);
+            self.ball_radius.push(other.ball_radius[k]);
+            self.ball_body.push(body as u32);
+            self.ball_offset.push(other.ball_offset[k]);
+            self.ball_material.push(other.ball_material[k]);
+            self.ball_body_mass.push(other.ball_body_mass[k]);
+            self.ball_rolling_inertia.push(other.ball_rolling_inertia[k]);
         }
         self.ball_start.push(self.ball_radius.len() as u32);
         body
@@ -139,37 +172,36 @@ impl Stones {
 
     /// The opening half of a velocity-Verlet step for stones that are single
     /// centred balls, with the balls' update in the same pass: returns the
-    /// first body whose state is no longer finite and the largest distance a
-    /// ball has moved from `reference` (infinite if it does not list them).
-    pub fn begin_step_single_balls(
-        &mut self,
-        dt: Real,
-        reference: &[Vec3],
-        team: &Team,
-        parts: usize,
-    ) -> (Option<usize>, Real) {
+    /// first body whose state is no longer finite and the fastest drift
+    /// speed (the neighbour list bounds how far balls have moved with it, so
+    /// this pass need not read the list's reference positions). Their
+    /// orientation is not advanced: it enters none of their forces (as
+    /// LIGGGHTS' `nve/sphere`, which does not track it either).
+    pub fn begin_step_single_balls(&mut self, dt: Real, team: &Team, parts: usize) -> (Option<usize>, Real) {
         debug_assert!(!self.clumped);
         let (force, torque, mass, inertia) = (&self.force, &self.torque, &self.mass, &self.inertia);
-        let compare = reference.len() == self.ball_position.len();
         let len = part_len(self.position.len(), parts);
-        let items: Vec<_> =
-            body_parts(len, &mut self.position, &mut self.orientation, &mut self.velocity, &mut self.angular_velocity)
-                .zip(self.ball_position.chunks_mut(len))
-                .enumerate()
-                .collect();
-        let parts = team.map(items, |(part, (((xs, qs), (vs, ws)), balls))| {
-            let (mut bad, mut moved2): (Option<usize>, Real) = (None, 0.0);
-            let bodies = xs.iter_mut().zip(qs.iter_mut()).zip(vs.iter_mut().zip(ws.iter_mut())).zip(balls.iter_mut());
-            for (k, (((x, q), (v, w)), ball)) in bodies.enumerate() {
+        let items: Vec<_> = self
+            .position
+            .chunks_mut(len)
+            .zip(self.velocity.chunks_mut(len).zip(self.angular_velocity.chunks_mut(len)))
+            .zip(self.ball_position.chunks_mut(len))
+            .enumerate()
+            .collect();
+        let parts = team.map(items, |(part, ((xs, (vs, ws)), balls))| {
+            let (mut bad, mut speed2): (Option<usize>, Real) = (None, 0.0);
+            let bodies = xs.iter_mut().zip(vs.iter_mut().zip(ws.iter_mut())).zip(balls.iter_mut());
+            for (k, ((x, (v, w)), ball)) in bodies.enumerate() {
                 let b = part * len + k;
-                let finite = kick_and_drift(x, q, v, w, (force[b], torque[b]), (mass[b], inertia[b]), dt);
+                kick(v, w, force[b], torque[b], mass[b], inertia[b], Quat::IDENTITY, 0.5 * dt);
+                *x += *v * dt;
                 *ball = *x;
-                if bad.is_none() && !finite {
+                if bad.is_none() && !(x.is_finite() && v.is_finite() && w.is_finite()) {
                     bad = Some(b);
                 }
-                moved2 = moved2.max(if compare { x.distance_squared(reference[b]) } else { Real::INFINITY });
+                speed2 = speed2.max(v.length_squared());
             }
-            (bad, moved2)
+            (bad, speed2)
         });
         let bad = parts.iter().find_map(|p| p.0);
         (bad, parts.iter().map(|p| p.1).fold(0.0, Real::max).sqrt())
@@ -181,10 +213,13 @@ impl Stones {
     pub fn begin_step(&mut self, dt: Real, team: &Team, parts: usize) -> Option<usize> {
         let (force, torque, mass, inertia) = (&self.force, &self.torque, &self.mass, &self.inertia);
         let len = part_len(self.position.len(), parts);
-        let items: Vec<_> =
-            body_parts(len, &mut self.position, &mut self.orientation, &mut self.velocity, &mut self.angular_velocity)
-                .enumerate()
-                .collect();
+        let items: Vec<_> = self
+            .position
+            .chunks_mut(len)
+            .zip(self.orientation.chunks_mut(len))
+            .zip(self.velocity.chunks_mut(len).zip(self.angular_velocity.chunks_mut(len)))
+            .enumerate()
+            .collect();
         let bad = team.map(items, |(part, ((xs, qs), (vs, ws)))| {
             let bodies = xs.iter_mut().zip(qs.iter_mut()).zip(vs.iter_mut().zip(ws.iter_mut()));
             let mut bad = None;
@@ -217,7 +252,7 @@ impl Stones {
 #[allow(clippy::too_many_arguments)]
 pub fn kick(v: &mut Vec3, w: &mut Vec3, force: Vec3, torque: Vec3, mass: Real, inertia: Vec3, q: Quat, h: Real) {
     *v += force * (h / mass);
-    if inertia.x == inertia.y && inertia.y == inertia.z {
+    if isotropic(inertia) {
         *w += torque * (h / inertia.x);
     } else {
         // Euler's equations in the body frame (explicit gyroscopic term).
@@ -229,18 +264,11 @@ pub fn kick(v: &mut Vec3, w: &mut Vec3, force: Vec3, torque: Vec3, mass: Real, i
     }
 }
 
-/// Positions, orientations, velocities and angular velocities of the bodies,
-/// in parts of `len`.
-type BodyPart<'a> = ((&'a mut [Vec3], &'a mut [Quat]), (&'a mut [Vec3], &'a mut [Vec3]));
-
-fn body_parts<'a>(
-    len: usize,
-    x: &'a mut [Vec3],
-    q: &'a mut [Quat],
-    v: &'a mut [Vec3],
-    w: &'a mut [Vec3],
-) -> impl Iterator<Item = BodyPart<'a>> {
-    x.chunks_mut(len).zip(q.chunks_mut(len)).zip(v.chunks_mut(len).zip(w.chunks_mut(len)))
+/// Whether all principal moments are equal (a sphere's: the body frame's
+/// orientation does not matter).
+#[inline(always)]
+fn isotropic(inertia: Vec3) -> bool {
+    inertia.x == inertia.y && inertia.y == inertia.z
 }
 
 /// The opening half kick and the drift of one body with its (force, torque)
