@@ -56,7 +56,8 @@ fn severity(overlap: Real, radius: Real, force: Real) -> Real {
     if ratio.is_finite() && force.is_finite() { ratio } else { Real::INFINITY }
 }
 
-/// Per-ball sums of the ball–ball forces and torques.
+/// Per-ball sums of the ball–ball forces and torques (for single balls,
+/// the stones' own force arrays lent for the force pass).
 #[derive(Default)]
 pub struct BallSums {
     pub force: Vec<Vec3>,
@@ -366,6 +367,75 @@ fn ball_surface_contact(
     ))
 }
 
+/// A ball's force and torque: its pairs' sums, then its surface contacts
+/// (list order) and its bonds.
+#[inline(always)]
+fn ball_total(
+    ball: usize,
+    (mut force, mut torque): (Vec3, Vec3),
+    (surfaces, surface_forces): (&SurfaceContacts, &[PairForce]),
+    bonds: Option<(&[Vec3], &[Vec3])>,
+) -> (Vec3, Vec3) {
+    let (lo, hi) = (surfaces.ball_start[ball] as usize, surfaces.ball_start[ball + 1] as usize);
+    for s in &surface_forces[lo..hi] {
+        force += s.force;
+        torque += s.torque_i;
+    }
+    if let Some((bond_force, bond_torque)) = bonds {
+        force += bond_force[ball];
+        torque += bond_torque[ball];
+    }
+    (force, torque)
+}
+
+/// `finish_bodies` for stones that are single centred balls (ball b is body
+/// b), whose pair sums are their stones' force arrays, swapped in by the
+/// force pass (`World::force_pass`): each sum becomes the body's force in
+/// place, with the same additions in the same order, and goes back into
+/// `stones`, leaving `sums` empty.
+#[allow(clippy::too_many_arguments)]
+pub fn finish_single_balls(
+    stones: &mut Stones,
+    sums: &mut BallSums,
+    surfaces: (&SurfaceContacts, &[PairForce]),
+    bonds: Option<(&[Vec3], &[Vec3])>,
+    gravity: Vec3,
+    kick: Option<Real>,
+    team: &Team,
+    parts: usize,
+) {
+    debug_assert!(!stones.clumped);
+    let (mass, inertia) = (&stones.mass, &stones.inertia);
+    let len = part_len(mass.len(), parts);
+    let items: Vec<_> = sums
+        .force
+        .chunks_mut(len)
+        .zip(sums.torque.chunks_mut(len))
+        .zip(stones.velocity.chunks_mut(len).zip(stones.angular_velocity.chunks_mut(len)))
+        .enumerate()
+        .collect();
+    team.map(items, |(part, ((forces, torques), (vs, ws)))| {
+        let bodies = forces.iter_mut().zip(torques.iter_mut()).zip(vs.iter_mut().zip(ws.iter_mut()));
+        for (k, ((force, torque), (v, w))) in bodies.enumerate() {
+            let b = part * len + k;
+            let mut f = mass[b] * gravity;
+            let mut t = Vec3::ZERO;
+            let (pf, pt) = ball_total(b, (*force, *torque), surfaces, bonds);
+            f += pf;
+            t += pt;
+            *force = f;
+            *torque = t;
+            if let Some(dt) = kick {
+                crate::world::stones::kick(v, w, f, t, mass[b], inertia[b], crate::math::Quat::IDENTITY, 0.5 * dt);
+            }
+        }
+    });
+    std::mem::swap(&mut stones.force, &mut sums.force);
+    std::mem::swap(&mut stones.torque, &mut sums.torque);
+    sums.force.clear();
+    sums.torque.clear();
+}
+
 /// Each body's force and torque: gravity, then per ball (in order) the sum of
 /// its pairs (pair order), surfaces (list order) and bonds (summed in bond
 /// order); the ball sums are left at zero for the next pass. With
@@ -381,7 +451,6 @@ pub fn finish_bodies(
     team: &Team,
     parts: usize,
 ) {
-    let (surfaces, surface_forces) = surfaces;
     let (ball_start, mass, inertia, orientation) =
         (&stones.ball_start, &stones.mass, &stones.inertia, &stones.orientation);
     let len = part_len(stones.force.len(), parts);
@@ -412,17 +481,9 @@ pub fn finish_bodies(
             let mut t = Vec3::ZERO;
             for ball in ball_start[b] as usize..ball_start[b + 1] as usize {
                 let local = ball - first_ball;
-                let (mut pf, mut pt) = (force_sums[local], torque_sums[local]);
+                let pairs = (force_sums[local], torque_sums[local]);
                 (force_sums[local], torque_sums[local]) = (Vec3::ZERO, Vec3::ZERO);
-                let (lo, hi) = (surfaces.ball_start[ball] as usize, surfaces.ball_start[ball + 1] as usize);
-                for s in &surface_forces[lo..hi] {
-                    pf += s.force;
-                    pt += s.torque_i;
-                }
-                if let Some((bond_force, bond_torque)) = bonds {
-                    pf += bond_force[ball];
-                    pt += bond_torque[ball];
-                }
+                let (pf, pt) = ball_total(ball, pairs, surfaces, bonds);
                 f += pf;
                 t += pt;
             }

@@ -177,6 +177,17 @@ impl World {
         }
         self.frames = self.structures.frames();
         self.refresh_contact_lists();
+        // Single balls: the pairs sum straight into the stones' force arrays
+        // (a pass over separate sums less), zeroed by the opening half kick.
+        let in_place = !self.stones.clumped;
+        if in_place {
+            if !balls_placed {
+                self.stones.force.fill(Vec3::ZERO);
+                self.stones.torque.fill(Vec3::ZERO);
+            }
+            std::mem::swap(&mut self.stones.force, &mut self.ball_sums.force);
+            std::mem::swap(&mut self.stones.torque, &mut self.ball_sums.torque);
+        }
         let (stones, laws, dt, frames, team) = (&self.stones, &self.laws, self.dt, &self.frames, &self.team);
         let worst_pair = forces::ball_ball(
             stones,
@@ -200,7 +211,8 @@ impl World {
             surface_parts,
         );
         let bonded = self.advance_bonds();
-        forces::finish_bodies(
+        let finish = if in_place { forces::finish_single_balls } else { forces::finish_bodies };
+        finish(
             &mut self.stones,
             &mut self.ball_sums,
             (&self.surface_contacts, &self.surface_output.forces),

@@ -176,24 +176,30 @@ impl Stones {
     /// speed (the neighbour list bounds how far balls have moved with it, so
     /// this pass need not read the list's reference positions). Their
     /// orientation is not advanced: it enters none of their forces (as
-    /// LIGGGHTS' `nve/sphere`, which does not track it either).
+    /// LIGGGHTS' `nve/sphere`, which does not track it either). Their force
+    /// and torque are left at zero for the force pass to sum into.
     pub fn begin_step_single_balls(&mut self, dt: Real, team: &Team, parts: usize) -> (Option<usize>, Real) {
         debug_assert!(!self.clumped);
-        let (force, torque, mass, inertia) = (&self.force, &self.torque, &self.mass, &self.inertia);
+        let (mass, inertia) = (&self.mass, &self.inertia);
         let len = part_len(self.position.len(), parts);
         let items: Vec<_> = self
             .position
             .chunks_mut(len)
             .zip(self.velocity.chunks_mut(len).zip(self.angular_velocity.chunks_mut(len)))
-            .zip(self.ball_position.chunks_mut(len))
+            .zip(self.ball_position.chunks_mut(len).zip(self.force.chunks_mut(len).zip(self.torque.chunks_mut(len))))
             .enumerate()
             .collect();
-        let parts = team.map(items, |(part, ((xs, (vs, ws)), balls))| {
+        let parts = team.map(items, |(part, ((xs, (vs, ws)), (balls, (fs, ts))))| {
             let (mut bad, mut speed2): (Option<usize>, Real) = (None, 0.0);
-            let bodies = xs.iter_mut().zip(vs.iter_mut().zip(ws.iter_mut())).zip(balls.iter_mut());
-            for (k, ((x, (v, w)), ball)) in bodies.enumerate() {
+            let bodies = xs
+                .iter_mut()
+                .zip(vs.iter_mut().zip(ws.iter_mut()))
+                .zip(balls.iter_mut().zip(fs.iter_mut().zip(ts.iter_mut())));
+            for (k, ((x, (v, w)), (ball, (f, t)))) in bodies.enumerate() {
                 let b = part * len + k;
-                kick(v, w, force[b], torque[b], mass[b], inertia[b], Quat::IDENTITY, 0.5 * dt);
+                kick(v, w, *f, *t, mass[b], inertia[b], Quat::IDENTITY, 0.5 * dt);
+                // The force pass sums the contacts straight into these.
+                (*f, *t) = (Vec3::ZERO, Vec3::ZERO);
                 *x += *v * dt;
                 *ball = *x;
                 if bad.is_none() && !(x.is_finite() && v.is_finite() && w.is_finite()) {
