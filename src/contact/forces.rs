@@ -389,10 +389,9 @@ fn ball_total(
 }
 
 /// `finish_bodies` for stones that are single centred balls (ball b is body
-/// b), whose pair sums are their stones' force arrays, swapped in by the
-/// force pass (`World::force_pass`): each sum becomes the body's force in
-/// place, with the same additions in the same order, and goes back into
-/// `stones`, leaving `sums` empty.
+/// b), whose pair sums are their stones' force arrays, lent by the force
+/// pass (`World::force_pass`): each sum becomes the body's force in place,
+/// with the same additions in the same order.
 #[allow(clippy::too_many_arguments)]
 pub fn finish_single_balls(
     stones: &mut Stones,
@@ -430,10 +429,6 @@ pub fn finish_single_balls(
             }
         }
     });
-    std::mem::swap(&mut stones.force, &mut sums.force);
-    std::mem::swap(&mut stones.torque, &mut sums.torque);
-    sums.force.clear();
-    sums.torque.clear();
 }
 
 /// Each body's force and torque: gravity, then per ball (in order) the sum of

@@ -185,8 +185,7 @@ impl World {
                 self.stones.force.fill(Vec3::ZERO);
                 self.stones.torque.fill(Vec3::ZERO);
             }
-            std::mem::swap(&mut self.stones.force, &mut self.ball_sums.force);
-            std::mem::swap(&mut self.stones.torque, &mut self.ball_sums.torque);
+            self.swap_force_sums();
         }
         let (stones, laws, dt, frames, team) = (&self.stones, &self.laws, self.dt, &self.frames, &self.team);
         let worst_pair = forces::ball_ball(
@@ -222,6 +221,12 @@ impl World {
             &self.team,
             parts,
         );
+        if in_place {
+            // Back to the stones; the sums stay empty until lent again.
+            self.swap_force_sums();
+            self.ball_sums.force.clear();
+            self.ball_sums.torque.clear();
+        }
         self.collect_structure_reactions();
         self.forces_current = true;
         if worst_pair.0 <= OVERLAP_LIMIT && worst_surface.0 <= OVERLAP_LIMIT && bad_body.is_none() {
@@ -289,6 +294,12 @@ impl World {
             self.team = Team::new(threads);
         }
         threads
+    }
+
+    /// Lends the stones' force arrays to the ball sums, or takes them back.
+    fn swap_force_sums(&mut self) {
+        std::mem::swap(&mut self.stones.force, &mut self.ball_sums.force);
+        std::mem::swap(&mut self.stones.torque, &mut self.ball_sums.torque);
     }
 
     fn refresh_contact_lists(&mut self) {

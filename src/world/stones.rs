@@ -231,8 +231,10 @@ impl Stones {
             let mut bad = None;
             for (k, ((x, q), (v, w))) in bodies.enumerate() {
                 let b = part * len + k;
-                let finite = kick_and_drift(x, q, v, w, (force[b], torque[b]), (mass[b], inertia[b]), dt);
-                if bad.is_none() && !finite {
+                kick(v, w, force[b], torque[b], mass[b], inertia[b], *q, 0.5 * dt);
+                *x += *v * dt;
+                rotate(q, *w, dt);
+                if bad.is_none() && !(x.is_finite() && v.is_finite() && w.is_finite()) {
                     bad = Some(b);
                 }
             }
@@ -275,24 +277,6 @@ pub fn kick(v: &mut Vec3, w: &mut Vec3, force: Vec3, torque: Vec3, mass: Real, i
 #[inline(always)]
 fn isotropic(inertia: Vec3) -> bool {
     inertia.x == inertia.y && inertia.y == inertia.z
-}
-
-/// The opening half kick and the drift of one body with its (force, torque)
-/// and (mass, principal inertia); false once its state is no longer finite.
-#[inline(always)]
-fn kick_and_drift(
-    x: &mut Vec3,
-    q: &mut Quat,
-    v: &mut Vec3,
-    w: &mut Vec3,
-    (force, torque): (Vec3, Vec3),
-    (mass, inertia): (Real, Vec3),
-    dt: Real,
-) -> bool {
-    kick(v, w, force, torque, mass, inertia, *q, 0.5 * dt);
-    *x += *v * dt;
-    rotate(q, *w, dt);
-    x.is_finite() && v.is_finite() && w.is_finite()
 }
 
 /// q <- q + dt/2 (omega, 0) q, renormalised: the exponential map to second
