@@ -193,25 +193,37 @@ fn resume(loaded: &LoadedScenario, path: &Path) -> anyhow::Result<(World, Rig, S
     // A scenario that makes the clumps breakable continues the specimen's
     // rigid clumps as bonded ones where they lie (rather than ignoring its
     // bonds); bonds that would have broken in the preparation are missing.
+    // Bonded clumps already in the specimen take the scenario's bond
+    // parameters (a what-if with other strengths).
     let s = &loaded.scenario;
-    let converted = world.bond_rigid_clumps(|template, material| {
+    let params_of = |template: &crate::shape::ShapeTemplate, material: &crate::material::Material| {
         spec_of_template(s, &template.name).and_then(|spec| scenario::bond_params(spec, material))
-    });
+    };
+    let kept = world.renew_bond_params(params_of);
+    if !kept.is_empty() {
+        warnings.push(format!(
+            "the bonded clumps of {} ({}) keep the checkpoint's bonds: {} defines none for their shape, and bonded spheres cannot become rigid clumps again",
+            path.display(),
+            kept.join(", "),
+            loaded.path.display()
+        ));
+    }
+    let converted = world.bond_rigid_clumps(params_of);
     if converted > 0 {
         warnings.push(format!(
             "{converted} rigid clumps of {} continue as breakable (bonded) clumps, as {} defines their shape",
             path.display(),
             loaded.path.display()
         ));
-        // The step is the checkpoint's; a stiff bond may need a shorter one.
-        let limit = crate::timestep::bond_limit(&world);
-        if world.dt > 2.5 * limit {
-            warnings.push(format!(
-                "the checkpoint's time step {:.3e} s is above half the critical step of its stiffest bond ({:.3e} s): prepare a new specimen with these bonds (and simulation.dt <= {limit:.3e} s) instead",
-                world.dt,
-                5.0 * limit
-            ));
-        }
+    }
+    // The step is the checkpoint's; a stiffer bond may need a shorter one.
+    let limit = crate::timestep::bond_limit(&world);
+    if world.dt > 2.5 * limit {
+        warnings.push(format!(
+            "the checkpoint's time step {:.3e} s is above half the critical step of its stiffest bond ({:.3e} s): prepare a new specimen with these bonds (and simulation.dt <= {limit:.3e} s) instead",
+            world.dt,
+            5.0 * limit
+        ));
     }
     Ok((world, rig, c.schedule, warnings))
 }

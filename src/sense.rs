@@ -61,7 +61,7 @@ pub fn solid_fraction(world: &World, lo: Vec3, hi: Vec3) -> Real {
             let p = s.position[b];
             p.cmpge(lo).all() && p.cmple(hi).all()
         })
-        .map(|b| world.templates[s.shape[b] as usize].volume)
+        .map(|b| world.solid_volume(b))
         .sum();
     let size = hi - lo;
     solid / (size.x * size.y * size.z)

@@ -140,7 +140,7 @@ pub fn bond_limit(world: &World) -> Real {
     let s = &world.stones;
     let mut limit = Real::INFINITY;
     for bond in &world.bonds {
-        let params = &world.bond_params[bond.params as usize];
+        let params = &world.bond_families[bond.params as usize].params;
         let r = bond.balls.iter().map(|&b| s.ball_radius[b as usize]).fold(Real::INFINITY, Real::min);
         let body = s.ball_body[bond.balls[0] as usize] as usize;
         let density = s.mass[body] / world.templates[s.shape[body] as usize].volume;

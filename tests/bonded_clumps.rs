@@ -95,6 +95,34 @@ fn bond_breaks_at_its_tensile_strength() {
     assert!(w.stones.position[1].x - w.stones.position[0].x > gap);
 }
 
+/// A bonded specimen continued with other bond parameters (a resumed
+/// what-if): the pair, bonded unbreakable, takes a tensile strength of
+/// 2e5 Pa and then breaks at that strength's stretch (to 2 %, as above); a
+/// shape the new parameters do not cover is reported as keeping its bonds.
+#[test]
+fn bonds_take_renewed_parameters() {
+    let strength = 2e5;
+    let mut w = pair(params(1e12, 0.0), 1e-7);
+    let kept = w.renew_bond_params(|t, _| (t.name == "pair").then(|| params(strength, 0.0)));
+    assert!(kept.is_empty(), "{kept:?}");
+    assert_eq!(w.bond_families[0].params.tensile_strength, strength);
+    w.stones.velocity[0] = Vec3::new(-0.2, 0.0, 0.0);
+    w.stones.velocity[1] = Vec3::new(0.2, 0.0, 0.0);
+    let mut stretch_at_break = None;
+    for _ in 0..200_000 {
+        let before = w.stones.position[1].x - w.stones.position[0].x - 2.0 * R;
+        w.step().unwrap();
+        if w.broken_bonds() == 1 {
+            stretch_at_break = Some(before);
+            break;
+        }
+    }
+    let stretch = stretch_at_break.expect("the renewed bond must break");
+    let theory = strength * 2.0 * R / 1e9;
+    assert!((stretch - theory).abs() / theory < 0.02, "stretch at break {stretch:.4e} m, theory {theory:.4e} m");
+    assert_eq!(w.renew_bond_params(|_, _| None), ["pair"]);
+}
+
 /// A bonded seed 004 clump falling onto a floor, hitting it at `speed`.
 fn drop_clump(tensile: Real, speed: Real) -> (World, usize) {
     let spec = InteractionSpec::new(0.3, 0.5);
@@ -110,6 +138,20 @@ fn drop_clump(tensile: Real, speed: Real) -> (World, usize) {
     at.velocity = Vec3::new(0.0, 0.0, -speed);
     let bodies = w.add_bonded_clump(shape, 0, at, params(tensile, 0.1));
     (w, bodies.len())
+}
+
+/// A bonded clump's spheres hold the rigid clump's solid volume between
+/// them (their template spheres overlap: counted by sphere, the volume would
+/// be larger), so porosities and bulk densities of bonded specimens are
+/// those of the stones.
+#[test]
+fn bonded_spheres_share_their_clump_volume() {
+    let (w, spheres) = drop_clump(1e9, 0.3);
+    let clump = w.templates.iter().find(|t| t.name == "c").unwrap().volume;
+    let solid: Real = (0..spheres).map(|b| w.solid_volume(b)).sum();
+    let by_sphere: Real = (0..spheres).map(|b| w.templates[w.stones.shape[b] as usize].volume).sum();
+    assert!((solid - clump).abs() < 1e-12 * clump, "bonded spheres {solid} m^3, clump {clump} m^3");
+    assert!(by_sphere > 1.01 * clump, "the clump's spheres overlap: {by_sphere} m^3 against {clump} m^3");
 }
 
 /// Strong bonds: the clump lands at 0.3 m/s and comes to rest whole (19

@@ -27,6 +27,17 @@ pub struct BondParams {
     pub damping_ratio: Real,
 }
 
+/// The parameters shared by the bonds of one clump template and stone
+/// material, with where they came from, so a resumed run can give the bonds
+/// of that shape the parameters its scenario now defines.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BondFamily {
+    /// The clump template the bonded spheres were made from.
+    pub template: u32,
+    pub material: u16,
+    pub params: BondParams,
+}
+
 /// One bond and what it carries.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Bond {

@@ -285,7 +285,7 @@ impl BulkDensity {
             top,
             stones: inside.len(),
             mass: inside.iter().map(|&b| s.mass[b]).sum(),
-            volume: inside.iter().map(|&b| world.templates[s.shape[b] as usize].volume).sum(),
+            volume: inside.iter().map(|&b| world.solid_volume(b)).sum(),
             container_volume: l * w * top,
         }
     }

@@ -898,8 +898,7 @@ impl CyclicBox {
             .map(|k| if cycling { mm(self.sleepers[k].z0 - self.sleeper_z(world, k)) } else { 0.0 })
             .collect();
         let sleeper_mass: Real = self.sleepers.iter().map(|s| world.structures.body(s.structure).mass()).sum::<Real>();
-        let stone_volume: Real =
-            (0..world.stones.len()).map(|b| world.templates[world.stones.shape[b] as usize].volume).sum();
+        let stone_volume: Real = (0..world.stones.len()).map(|b| world.solid_volume(b)).sum();
         let stone_mass: Real = world.stones.mass.iter().sum();
         serde_json::json!({
             "phase": format!("{:?}", self.phase),

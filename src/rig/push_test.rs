@@ -969,7 +969,7 @@ impl PushTest {
                 && p.y <= spec.length
                 && 2.0 * p.x.abs() <= spec.width_at(p.z)
             {
-                solid += world.templates[s.shape[b] as usize].volume;
+                solid += world.solid_volume(b);
             }
         }
         let embedded = ((hi.z.min(spec.height) - lo.z.max(0.0)) / (hi.z - lo.z)).clamp(0.0, 1.0);

@@ -3,7 +3,7 @@
 
 use super::World;
 use super::stones::{Placement, Stones};
-use crate::contact::bond::{Bond, BondParams};
+use crate::contact::bond::{Bond, BondFamily, BondParams};
 use crate::material::Material;
 use crate::math::Real;
 use crate::shape::ShapeTemplate;
@@ -18,7 +18,7 @@ impl World {
     /// (so the clump weighs what the rigid clump weighs), and a bond between
     /// every pair of spheres that touch or overlap. Returns the new bodies.
     pub fn add_bonded_clump(&mut self, shape: u32, material: u16, at: Placement, params: BondParams) -> Vec<usize> {
-        let params = self.bond_params_index(params);
+        let params = self.bond_family_index(BondFamily { template: shape, material, params });
         let bodies = self.push_bonded_clump(shape, material, at, params);
         self.invalidate();
         bodies
@@ -41,7 +41,7 @@ impl World {
                 if template.spheres.len() > 1 { params_of(template, &self.materials[material as usize]) } else { None };
             match params {
                 Some(params) => {
-                    let params = self.bond_params_index(params);
+                    let params = self.bond_family_index(BondFamily { template: shape, material, params });
                     let at = Placement {
                         position: old.position[b],
                         orientation: old.orientation[b],
@@ -68,13 +68,33 @@ impl World {
         converted
     }
 
-    /// The index of `params` in the world's bond parameter list, added if new.
-    fn bond_params_index(&mut self, params: BondParams) -> u32 {
-        match self.bond_params.iter().position(|p| *p == params) {
+    /// Gives each family of bonds the parameters `params_of` now defines
+    /// for its clump template and material (a resumed what-if run with
+    /// other bond strengths). Returns the templates of the families
+    /// `params_of` has none for: they keep theirs, as bonded spheres cannot
+    /// become a rigid clump again.
+    pub fn renew_bond_params(
+        &mut self,
+        params_of: impl Fn(&ShapeTemplate, &Material) -> Option<BondParams>,
+    ) -> Vec<String> {
+        let mut kept = Vec::new();
+        for family in &mut self.bond_families {
+            let template = &self.templates[family.template as usize];
+            match params_of(template, &self.materials[family.material as usize]) {
+                Some(params) => family.params = params,
+                None => kept.push(template.name.clone()),
+            }
+        }
+        kept
+    }
+
+    /// The index of `family` in the world's list, added if new.
+    fn bond_family_index(&mut self, family: BondFamily) -> u32 {
+        match self.bond_families.iter().position(|f| *f == family) {
             Some(k) => k as u32,
             None => {
-                self.bond_params.push(params);
-                (self.bond_params.len() - 1) as u32
+                self.bond_families.push(family);
+                (self.bond_families.len() - 1) as u32
             }
         }
     }

@@ -6,7 +6,7 @@ pub mod bonded;
 pub mod stones;
 pub mod structures;
 
-use crate::contact::bond::{Bond, BondParams};
+use crate::contact::bond::{Bond, BondFamily};
 use crate::contact::forces::{self, BallSums, ContactResult, NO_CONTACT, Worst};
 use crate::contact::law::PairTable;
 use crate::contact::neighbor_list::{NeighborList, max_displacement};
@@ -49,7 +49,8 @@ pub struct World {
     pub surface_contacts: SurfaceContacts,
     /// Bonds of breakable clumps, intact or broken.
     pub bonds: Vec<Bond>,
-    pub bond_params: Vec<BondParams>,
+    /// What `Bond::params` indexes.
+    pub bond_families: Vec<BondFamily>,
     /// Forces at the current positions are in `stones.force` (velocity
     /// Verlet needs them before its first half kick).
     forces_current: bool,
@@ -91,7 +92,7 @@ impl World {
             neighbors: NeighborList::new(skin),
             surface_contacts: SurfaceContacts::default(),
             bonds: Vec::new(),
-            bond_params: Vec::new(),
+            bond_families: Vec::new(),
             bond_force: Vec::new(),
             bond_torque: Vec::new(),
             forces_current: false,
@@ -256,7 +257,7 @@ impl World {
                     - (s.velocity[bj] + s.angular_velocity[bj].cross(p - s.position[bj]))
             };
             let (mi, mj) = (s.mass[bi], s.mass[bj]);
-            let params = &self.bond_params[bond.params as usize];
+            let params = &self.bond_families[bond.params as usize].params;
             let w = s.angular_velocity[bi] - s.angular_velocity[bj];
             let Some(f) = bond.advance(
                 params,
@@ -277,6 +278,13 @@ impl World {
             self.bond_torque[j] += -(f.point - s.position[bj]).cross(f.force) - f.moment;
         }
         true
+    }
+
+    /// Stone `b`'s solid volume, m^3: its mass over its material's density.
+    /// Not its template's volume, which for a sphere of a bonded clump
+    /// counts the lenses it shares with its neighbours twice.
+    pub fn solid_volume(&self, b: usize) -> Real {
+        self.stones.mass[b] / self.materials[self.stones.material[b] as usize].density
     }
 
     /// Number of bonds broken so far.
