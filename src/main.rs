@@ -77,6 +77,10 @@ enum Command {
         /// Extra specimen seeds for the noise floor.
         #[arg(long, default_value_t = ballast::diagnose::DiagnoseOptions::default().noise_seeds)]
         noise_seeds: usize,
+        /// Extra specimen seeds for the scatter under a winning effect that
+        /// prepares specimens of its own (shape, breakage); 0 keeps the baseline's.
+        #[arg(long, default_value_t = ballast::diagnose::DiagnoseOptions::default().model_noise_seeds)]
+        model_noise_seeds: usize,
         /// Write the scenario with the supported effects switched on.
         #[arg(long)]
         apply: bool,
@@ -126,11 +130,12 @@ fn main() -> ExitCode {
             effects,
             rounds,
             noise_seeds,
+            model_noise_seeds,
             apply,
             apply_to,
             out,
         } => {
-            let options = ballast::diagnose::DiagnoseOptions { effects, rounds, noise_seeds };
+            let options = ballast::diagnose::DiagnoseOptions { effects, rounds, noise_seeds, model_noise_seeds };
             let request = ballast::cli::DiagnoseRequest {
                 scenario,
                 measured,

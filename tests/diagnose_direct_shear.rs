@@ -111,13 +111,16 @@ fn hidden_particle_shape_is_ranked_first_and_recovered() {
 /// strength 0.3 MPa, shear 0.48 MPa; ~400 bonds fail, the peak falls from
 /// ~143 to ~104 kPa), the model's clumps are rigid. Breakage must rank first
 /// and bring the misfit within the noise floor, its strength's interval
-/// holding 0.3 MPa (the run that set this test up: breakage first at misfit
-/// 1.58, tensile strength 2.94e5 Pa, interval 2.5e5 to 3.5e5; next
-/// interparticle friction at 6.30). Outside the default suite: a
-/// bonded-clump run costs about a minute on one core and this diagnosis
-/// about 15 minutes on two; run it with `cargo test --release -- --ignored`.
+/// holding 0.3 MPa. Bonded specimens scatter more than rigid ones before the
+/// peak (at 5 % of the displacement, 12 to 21 kPa where rigid ones lie
+/// between 16 and 19), so the winner is judged with the scatter of its own
+/// model's specimens (`model_noise_seeds`): in the run that set this test up,
+/// breakage first at misfit 3.86 against the rigid specimens' scatter
+/// (interval 3.4e5 to 4.2e5 Pa, excluding the truth), 1.59 against the
+/// bonded ones' (tensile strength 3.95e5 Pa, interval 2.6e5 to 4.4e5); next
+/// interparticle friction at 5.93. About 7 minutes on two cores: the trials
+/// continue one bonded specimen, and the scatter takes three more.
 #[test]
-#[ignore = "about 15 minutes on two cores: cargo test --release -- --ignored"]
 fn hidden_breakage_is_ranked_first_and_recovered() {
     let scenario = shapes_scenario_path();
     let clumps = "fill.0.shapes={ clump = 1 }";

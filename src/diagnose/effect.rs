@@ -52,6 +52,13 @@ pub trait Effect: Sync {
     fn needs_new_specimen(&self) -> bool {
         false
     }
+    /// For an effect that needs a specimen of its own: the overrides that
+    /// prepare one specimen every strength can continue (bonds prepared
+    /// unbreakable, then given each trial's strength), so a fit prepares
+    /// once. None: each strength prepares its own (another shape).
+    fn shared_specimen(&self, _scenario: &LoadedScenario) -> Option<Vec<String>> {
+        None
+    }
 }
 
 /// Every effect the diagnosis knows, in the order reports list them.

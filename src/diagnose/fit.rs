@@ -40,8 +40,7 @@ pub fn fit(lo: f64, hi: f64, scale: Scale, mut error: impl FnMut(f64) -> Option<
             eval(next, &mut trials);
         }
     }
-    let (best, error) = trials.iter().cloned().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((to(lo), f64::INFINITY));
-    Fit { best: from(best), error, trials: trials.into_iter().map(|(x, e)| (from(x), e)).collect() }
+    Fit::from_trials(trials.into_iter().map(|(x, e)| (from(x), e)).collect(), lo)
 }
 
 /// The next strength to try: the vertex of the parabola through the best
@@ -73,6 +72,14 @@ fn next_point(trials: &[(f64, f64)], scan_step: f64) -> f64 {
 }
 
 impl Fit {
+    /// The fit that (strength, error) `trials` show: the best of them
+    /// (`fallback` with infinite error where there are none).
+    pub fn from_trials(trials: Vec<(f64, f64)>, fallback: f64) -> Fit {
+        let (best, error) =
+            trials.iter().cloned().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((fallback, f64::INFINITY));
+        Fit { best, error, trials }
+    }
+
     /// The strengths the data cannot tell from the best: where the misfit
     /// stays within `tolerance` of its minimum, the crossings interpolated
     /// between neighbouring trials (on the fit's scale) and the range's ends

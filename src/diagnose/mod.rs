@@ -21,7 +21,7 @@ use noise::NoiseFloor;
 use objective::Evidence;
 use rayon::prelude::*;
 use serde::Serialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// How to diagnose.
 #[derive(Debug, Clone)]
@@ -32,11 +32,14 @@ pub struct DiagnoseOptions {
     pub rounds: usize,
     /// Extra specimen seeds for the noise floor.
     pub noise_seeds: usize,
+    /// Extra specimen seeds for the scatter under a winning effect that
+    /// prepares specimens of its own (0: assume the baseline's scatter).
+    pub model_noise_seeds: usize,
 }
 
 impl Default for DiagnoseOptions {
     fn default() -> Self {
-        DiagnoseOptions { effects: None, rounds: 2, noise_seeds: 8 }
+        DiagnoseOptions { effects: None, rounds: 2, noise_seeds: 8, model_noise_seeds: 3 }
     }
 }
 
@@ -125,7 +128,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
     let (seeds, probe) = (seeds?, probe?);
     let specimens: Vec<Evidence> = std::iter::once(&baseline).chain(&seeds).map(|e| evaluator.evidence(e)).collect();
     let probe = probe.as_ref().map(|p| evaluator.evidence(p));
-    let noise = noise::noise_floor(evaluator.rig, &specimens, probe.as_ref(), &evaluator.measured)?;
+    let mut noise = noise::noise_floor(evaluator.rig, &specimens, probe.as_ref(), &evaluator.measured)?;
     let baseline_misfit = noise.objective.misfit(&evaluator.evidence(&baseline), true);
 
     let effects: Vec<Box<dyn Effect>> = registry()
@@ -148,21 +151,32 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             break;
         }
         let specimen = current.specimen.clone();
-        let mut ranking: Vec<(EffectResult, Option<Evaluation>)> = candidates
+        let on = Current { evaluation: &current, on_baseline_specimen };
+        let mut ranking: Vec<Fitted> = candidates
             .par_iter()
-            .map(|e| {
-                let current = Current { evaluation: &current, on_baseline_specimen };
-                fit_effect(&evaluator, e.as_ref(), &model, specimen.as_deref(), &current, &noise)
-            })
+            .map(|e| fit_effect(&evaluator, e.as_ref(), &model, specimen.as_deref(), &on, &noise))
             .collect();
         // By the misfit reached: each is chi-square / F with mean 1 for a
         // correct model, corrected or not, so they rank alike.
-        ranking.sort_by(|a, b| a.0.error.total_cmp(&b.0.error));
-        let winner = ranking.first().filter(|r| r.0.supported).map(|r| (r.0.clone(), r.1.clone()));
+        ranking.sort_by(|a, b| a.result.error.total_cmp(&b.result.error));
+        // A winner that prepares specimens of its own is judged again with
+        // the scatter of its own model's specimens.
+        if let Some(first) = ranking.first_mut().filter(|f| f.result.supported) {
+            let effect = effects.iter().find(|e| e.name() == first.result.name).expect("a registered effect");
+            if effect.needs_new_specimen() && options.model_noise_seeds > 0 {
+                let widened =
+                    model_noise(&evaluator, effect.as_ref(), &model, first, &noise, options.model_noise_seeds)?;
+                first.result = judge(&evaluator, effect.as_ref(), &model, first, &on, &widened);
+                if first.result.supported {
+                    noise = widened;
+                }
+            }
+        }
+        let winner = ranking.first().filter(|f| f.result.supported).map(|f| (f.result.clone(), f.best().cloned()));
         rounds.push(Round {
             baseline_error: current_misfit,
             where_it_fails: describe(&current.comparison),
-            ranking: ranking.iter().map(|r| r.0.clone()).collect(),
+            ranking: ranking.iter().map(|f| f.result.clone()).collect(),
             winner: winner.as_ref().map(|w| w.0.name.clone()),
         });
         let Some((result, Some(evaluation))) = winner else { break };
@@ -187,9 +201,9 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             let model = evaluator.scenario(&[])?;
             let effect = effects.iter().find(|e| e.name() == applied[k].name).expect("a registered effect");
             let on = Current { evaluation: &current, on_baseline_specimen };
-            let (mut result, evaluation) =
-                fit_effect(&evaluator, effect.as_ref(), &model, current.specimen.as_deref(), &on, &noise);
-            let better = evaluation.filter(|_| result.error < current_misfit);
+            let fitted = fit_effect(&evaluator, effect.as_ref(), &model, current.specimen.as_deref(), &on, &noise);
+            let mut result = fitted.result.clone();
+            let better = fitted.best().cloned().filter(|_| result.error < current_misfit);
             result.supported = better.is_some();
             result.verdict = match &better {
                 Some(_) => {
@@ -252,6 +266,24 @@ struct Current<'a> {
     on_baseline_specimen: bool,
 }
 
+/// One effect's fit: every trial's run, and what they show.
+struct Fitted {
+    result: EffectResult,
+    /// (strength, run) of each trial in order; None where it failed.
+    runs: Vec<(Real, Option<Evaluation>)>,
+    /// Why a trial failed (the last failure).
+    failure: Option<String>,
+    /// Whether its misfits are corrected by the baseline specimen's offset.
+    corrected: bool,
+}
+
+impl Fitted {
+    /// The run at the best strength.
+    fn best(&self) -> Option<&Evaluation> {
+        self.runs.iter().find(|(s, _)| *s == self.result.best).and_then(|(_, e)| e.as_ref())
+    }
+}
+
 /// Fits one effect's strength on top of the current model. Runs that keep
 /// the baseline's specimen are corrected by its offset; an effect that needs
 /// a specimen of its own is judged on uncorrected misfits, its reduction
@@ -260,58 +292,118 @@ fn fit_effect(
     evaluator: &Evaluator,
     effect: &dyn Effect,
     model: &crate::scenario::LoadedScenario,
-    specimen: Option<&std::path::Path>,
+    specimen: Option<&Path>,
     current: &Current,
     noise: &NoiseFloor,
-) -> (EffectResult, Option<Evaluation>) {
+) -> Fitted {
     let (lo, hi) = effect.range(model);
-    let off = effect.off(model);
-    let specimen = if effect.needs_new_specimen() { None } else { specimen };
+    let specimen: Result<Option<PathBuf>, String> = match (effect.needs_new_specimen(), effect.shared_specimen(model)) {
+        (false, _) => Ok(specimen.map(Path::to_path_buf)),
+        (true, None) => Ok(None),
+        (true, Some(preparation)) => evaluator
+            .evaluate(&format!("{}_specimen", effect.name()), &preparation, None)
+            .map(|e| e.specimen)
+            .map_err(|e| format!("{e:#}")),
+    };
     let corrected = current.on_baseline_specimen && !effect.needs_new_specimen();
-    let misfit = |e: &Evaluation| noise.objective.misfit(&evaluator.evidence(e), corrected);
-    let mut best: Option<(Evaluation, Real)> = None;
+    let mut runs = Vec::new();
     let mut failure = None;
-    let fitted = fit::fit(lo, hi, effect.scale(), |strength| {
-        let label = format!("{}_{strength:.4e}", effect.name());
-        match evaluator.evaluate(&label, &effect.overrides(model, strength), specimen) {
-            Ok(e) => {
-                let error = misfit(&e);
-                if best.as_ref().is_none_or(|(_, b)| error < *b) {
-                    best = Some((e, error));
-                }
-                Some(error)
+    fit::fit(lo, hi, effect.scale(), |strength| {
+        let run = match &specimen {
+            Ok(specimen) => {
+                let label = format!("{}_{strength:.4e}", effect.name());
+                evaluator.evaluate(&label, &effect.overrides(model, strength), specimen.as_deref())
             }
-            Err(e) => {
-                failure = Some(format!("{e:#}"));
-                None
-            }
-        }
+            Err(why) => Err(anyhow::anyhow!("its specimen could not be prepared: {why}")),
+        };
+        let run = run.map_err(|e| failure = Some(format!("{e:#}"))).ok();
+        let error = run.as_ref().map(|e| noise.objective.misfit(&evaluator.evidence(e), corrected));
+        runs.push((strength, run));
+        error
     });
-    let reduction = misfit(current.evaluation) - fitted.error;
+    let mut fitted = Fitted { result: empty_result(effect, model), runs, failure, corrected };
+    fitted.result = judge(evaluator, effect, model, &fitted, current, noise);
+    fitted
+}
+
+/// What `fitted`'s runs show under `noise`: the best strength, its
+/// interval, the misfit reached and the verdict.
+fn judge(
+    evaluator: &Evaluator,
+    effect: &dyn Effect,
+    model: &crate::scenario::LoadedScenario,
+    fitted: &Fitted,
+    current: &Current,
+    noise: &NoiseFloor,
+) -> EffectResult {
+    let (lo, hi) = effect.range(model);
+    let misfit = |e: &Evaluation| noise.objective.misfit(&evaluator.evidence(e), fitted.corrected);
+    let trials = fitted.runs.iter().map(|(s, e)| (*s, e.as_ref().map_or(Real::INFINITY, misfit))).collect();
+    let fit = fit::Fit::from_trials(trials, lo);
+    let reduction = misfit(current.evaluation) - fit.error;
     // Supported: the effect lowers the misfit by more than chi-square's own
     // fluctuation (floor - 1), a test of the nested model; the current model
     // need not fail the floor first, since a mean over many features can hide
     // one feature's clear miss (a pre-peak stiffness 50 % low).
-    let supported = fitted.error.is_finite() && reduction > noise.floor - 1.0;
-    let verdict = match (&failure, fitted.error.is_finite()) {
+    let supported = fit.error.is_finite() && reduction > noise.floor - 1.0;
+    let verdict = match (&fitted.failure, fit.error.is_finite()) {
         (Some(why), false) => format!("could not be evaluated: {why}"),
         _ if supported => "supported".to_string(),
         _ => "not above the noise floor".to_string(),
     };
-    let result = EffectResult {
-        name: effect.name().to_string(),
-        signature: effect.signature().to_string(),
-        unit: effect.unit().to_string(),
-        off,
-        best: fitted.best,
-        interval: fitted.interval(lo, hi, effect.scale(), noise.floor - 1.0),
-        error: fitted.error,
+    EffectResult {
+        interval: fit.interval(lo, hi, effect.scale(), noise.floor - 1.0),
+        best: fit.best,
+        error: fit.error,
         reduction,
         supported,
         verdict,
-        trials: fitted.trials,
-    };
-    (result, best.map(|b| b.0))
+        trials: fit.trials,
+        ..empty_result(effect, model)
+    }
+}
+
+/// An effect's result before any trial.
+fn empty_result(effect: &dyn Effect, model: &crate::scenario::LoadedScenario) -> EffectResult {
+    let (lo, hi) = effect.range(model);
+    EffectResult {
+        name: effect.name().to_string(),
+        signature: effect.signature().to_string(),
+        unit: effect.unit().to_string(),
+        off: effect.off(model),
+        best: lo,
+        interval: (lo, hi),
+        error: Real::INFINITY,
+        reduction: 0.0,
+        supported: false,
+        verdict: String::new(),
+        trials: Vec::new(),
+    }
+}
+
+/// The noise under the model a supported `fitted` effect makes, where it
+/// prepares specimens of its own: from its best run and `seeds` more
+/// specimens prepared with it at that strength.
+fn model_noise(
+    evaluator: &Evaluator,
+    effect: &dyn Effect,
+    model: &crate::scenario::LoadedScenario,
+    fitted: &Fitted,
+    noise: &NoiseFloor,
+    seeds: usize,
+) -> anyhow::Result<NoiseFloor> {
+    let best = fitted.best().expect("a supported fit has its best run");
+    let overrides = effect.overrides(model, fitted.result.best);
+    let seed = model.scenario.simulation.seed;
+    let runs = (1..=seeds as u64)
+        .into_par_iter()
+        .map(|k| {
+            let set: Vec<String> = overrides.iter().cloned().chain([format!("simulation.seed={}", seed + k)]).collect();
+            evaluator.evaluate(&format!("{}_seed{}", effect.name(), seed + k), &set, None)
+        })
+        .collect::<anyhow::Result<Vec<Evaluation>>>()?;
+    let specimens: Vec<Evidence> = std::iter::once(best).chain(&runs).map(|e| evaluator.evidence(e)).collect();
+    noise.for_model(evaluator.rig, effect.name(), &specimens)
 }
 
 /// The phase errors of every curve, in words.

@@ -20,6 +20,20 @@ pub struct NoiseFloor {
     /// Each feature's scatter, and the misfit a correct model stays below.
     pub objective: Objective,
     pub floor: Real,
+    /// Where a fitted model prepares specimens of its own, their scatter
+    /// (see `for_model`).
+    pub model_specimens: Option<ModelSpecimens>,
+}
+
+/// The specimens of a fitted model that the scatter of runs taken as they
+/// are was re-estimated from.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModelSpecimens {
+    /// The applied effect that made the model.
+    pub effect: String,
+    pub specimens: usize,
+    /// Headline error of each pair of its specimens.
+    pub specimen_errors: Vec<Real>,
 }
 
 /// The floor from the baseline specimen and those of other seeds, each
@@ -31,28 +45,66 @@ pub fn noise_floor(
     probe: Option<&Evidence>,
     measured: &MeasuredData,
 ) -> anyhow::Result<NoiseFloor> {
-    let curves: Vec<&[Curve]> = specimens.iter().map(|s| s.simulated).collect();
-    let mut pairs = Vec::new();
-    for (i, reference) in curves.iter().enumerate() {
-        let reference = MeasuredData::from_curves(format!("specimen {i}"), rig, reference.to_vec())?;
-        for simulated in &curves[i + 1..] {
-            let comparison = compare::compare(rig, simulated, &reference)?;
-            pairs.push((comparison, *simulated, reference.clone()));
-        }
-    }
+    let pairs = pairwise(rig, specimens)?;
     let measurement_noise = scatter(rig, measured);
-    let evidence: Vec<Evidence> = pairs
-        .iter()
-        .map(|(comparison, simulated, reference)| Evidence { rig, comparison, simulated, measured: reference })
-        .collect();
-    let comparisons: Vec<&compare::Comparison> = pairs.iter().map(|p| &p.0).collect();
+    let evidence: Vec<Evidence> = pairs.iter().map(|p| p.evidence(rig)).collect();
     let objective = Objective::from_specimens(&evidence, specimens, probe, measurement_noise);
     Ok(NoiseFloor {
-        specimen_errors: comparisons.iter().map(|c| c.headline_error()).collect(),
+        specimen_errors: pairs.iter().map(|p| p.comparison.headline_error()).collect(),
         measurement_noise,
         floor: objective.floor(),
         objective,
+        model_specimens: None,
     })
+}
+
+impl NoiseFloor {
+    /// The floor under a model that `effect` made and that prepares specimens
+    /// of its own (another shape, breakable stones): the scatter of runs
+    /// taken as they are re-estimated from that model's `specimens` and
+    /// kept where the baseline's is larger. The floor itself, a count of
+    /// features, stays.
+    pub fn for_model(&self, rig: RigKind, effect: &str, specimens: &[Evidence]) -> anyhow::Result<NoiseFloor> {
+        let pairs = pairwise(rig, specimens)?;
+        let evidence: Vec<Evidence> = pairs.iter().map(|p| p.evidence(rig)).collect();
+        let mut objective = self.objective.clone();
+        objective.widen_new_specimen_scatter(&evidence, self.measurement_noise);
+        Ok(NoiseFloor {
+            objective,
+            model_specimens: Some(ModelSpecimens {
+                effect: effect.to_string(),
+                specimens: specimens.len(),
+                specimen_errors: pairs.iter().map(|p| p.comparison.headline_error()).collect(),
+            }),
+            ..self.clone()
+        })
+    }
+}
+
+/// Two specimens compared, the first as the other's lab.
+struct Pair<'a> {
+    comparison: compare::Comparison,
+    simulated: &'a [Curve],
+    reference: MeasuredData,
+}
+
+impl Pair<'_> {
+    fn evidence(&self, rig: RigKind) -> Evidence<'_> {
+        Evidence { rig, comparison: &self.comparison, simulated: self.simulated, measured: &self.reference }
+    }
+}
+
+/// Every pair of `specimens` (n give n (n - 1) / 2).
+fn pairwise<'a>(rig: RigKind, specimens: &[Evidence<'a>]) -> anyhow::Result<Vec<Pair<'a>>> {
+    let mut pairs = Vec::new();
+    for (i, reference) in specimens.iter().enumerate() {
+        let reference = MeasuredData::from_curves(format!("specimen {i}"), rig, reference.simulated.to_vec())?;
+        for simulated in &specimens[i + 1..] {
+            let comparison = compare::compare(rig, simulated.simulated, &reference)?;
+            pairs.push(Pair { comparison, simulated: simulated.simulated, reference: reference.clone() });
+        }
+    }
+    Ok(pairs)
 }
 
 /// Mean over curves of the main channel's scatter about a three-point moving

@@ -31,7 +31,9 @@ const MIN_SCATTER: Real = 0.02;
 /// probe run with the laws changed imperceptibly; a chaotic rig forgets its
 /// start, r ~ 1). A run on a new specimen (another shape), or any run when
 /// the drift leaves the correction no gain (r >= 1 - 1/n), is taken as it is:
-/// variance 2 s^2. Measurement noise adds in quadrature.
+/// variance 2 s^2 (s^2 of a fitted model's own specimens where
+/// `widen_new_specimen_scatter` re-estimated it). Measurement noise adds in
+/// quadrature.
 #[derive(Debug, Clone, Serialize)]
 pub struct Objective {
     /// Scatter of a corrected run on the baseline specimen.
@@ -103,23 +105,9 @@ impl Objective {
         probe: Option<&Evidence>,
         noise: Real,
     ) -> Objective {
-        let mut squares: BTreeMap<String, (Real, usize)> = BTreeMap::new();
-        for c in pairs {
-            for (name, e) in features(c) {
-                let entry = squares.entry(name).or_insert((0.0, 0));
-                entry.0 += e * e;
-                entry.1 += 1;
-            }
-        }
         let n = specimens.len().max(1) as Real;
-        let variance: BTreeMap<String, Real> =
-            squares.into_iter().map(|(name, (sum, count))| (name, sum / count as Real / 2.0)).collect();
-        let scatter_for = |factor: Real| -> BTreeMap<String, Real> {
-            variance
-                .iter()
-                .map(|(name, v)| (name.clone(), (factor * v + noise * noise).sqrt().max(MIN_SCATTER)))
-                .collect()
-        };
+        let variance = pair_variance(pairs);
+        let scatter_for = |factor: Real| scatter(&variance, factor, noise);
         let to_lab: Vec<BTreeMap<String, Real>> = specimens.iter().map(features).collect();
         let baseline = to_lab.first().cloned().unwrap_or_default();
         let offset = baseline
@@ -149,6 +137,20 @@ impl Objective {
         }
     }
 
+    /// Widens the scatter of runs taken as they are to that of a model
+    /// whose specimens differ as `pairs` do (a fitted model that prepares
+    /// its own: stones of another shape, or bonded ones, elastic within, need
+    /// not scatter as the baseline's do), feature by feature, keeping the
+    /// baseline's where it is larger (a few seeds can agree by chance).
+    pub fn widen_new_specimen_scatter(&mut self, pairs: &[Evidence], noise: Real) {
+        let model = scatter(&pair_variance(pairs), 2.0, noise);
+        for (name, s) in &mut self.new_specimen_scatter {
+            if let Some(wider) = model.get(name) {
+                *s = s.max(*wider);
+            }
+        }
+    }
+
     /// Mean over the features of (error / scatter)^2, the error of a run on
     /// the baseline specimen corrected by its offset (when `corrected`), else
     /// taken as it is; features the specimens never had are skipped.
@@ -172,4 +174,24 @@ impl Objective {
     pub fn floor(&self) -> Real {
         1.0 + 3.0 * (2.0 / self.scatter.len().max(1) as Real).sqrt()
     }
+}
+
+/// Each feature's specimen variance: the mean squared difference over the
+/// pairs of specimens is twice it.
+fn pair_variance(pairs: &[Evidence]) -> BTreeMap<String, Real> {
+    let mut squares: BTreeMap<String, (Real, usize)> = BTreeMap::new();
+    for c in pairs {
+        for (name, e) in features(c) {
+            let entry = squares.entry(name).or_insert((0.0, 0));
+            entry.0 += e * e;
+            entry.1 += 1;
+        }
+    }
+    squares.into_iter().map(|(name, (sum, count))| (name, sum / count as Real / 2.0)).collect()
+}
+
+/// Scatters for `factor` times the specimen variance plus the measurement
+/// scatter `noise`, none below `MIN_SCATTER`.
+fn scatter(variance: &BTreeMap<String, Real>, factor: Real, noise: Real) -> BTreeMap<String, Real> {
+    variance.iter().map(|(name, v)| (name.clone(), (factor * v + noise * noise).sqrt().max(MIN_SCATTER))).collect()
 }

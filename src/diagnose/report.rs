@@ -46,6 +46,9 @@ pub fn write_html(
             d.baseline_error,
             d.final_error
         )?;
+        if let Some(line) = model_scatter_line(d) {
+            write!(html, "<p>{}.</p>", escape(&line))?;
+        }
     }
     // Curves: measured points against each model variant.
     for (k, measured_curve) in measured.curves().iter().enumerate() {
@@ -192,6 +195,18 @@ pub fn comparison_text(comparison: &Comparison) -> String {
     comparison.to_text()
 }
 
+/// How the scatter of runs on specimens of their own was re-estimated under
+/// a fitted model, in words (None where it was not).
+fn model_scatter_line(d: &Diagnosis) -> Option<String> {
+    let m = d.noise.model_specimens.as_ref()?;
+    Some(format!(
+        "{} prepares specimens of its own: the scatter of such runs was re-estimated from {} of them ({} pairs, kept where the baseline's is larger)",
+        m.effect,
+        m.specimens,
+        m.specimen_errors.len()
+    ))
+}
+
 /// The diagnosis in the terminal.
 pub fn diagnosis_text(d: &Diagnosis) -> String {
     let mut out = String::new();
@@ -210,6 +225,9 @@ pub fn diagnosis_text(d: &Diagnosis) -> String {
             "too large to correct by: runs are taken as they are"
         }
     );
+    if let Some(line) = model_scatter_line(d) {
+        let _ = writeln!(out, "{line}");
+    }
     for (k, round) in d.rounds.iter().enumerate() {
         let _ = writeln!(
             out,

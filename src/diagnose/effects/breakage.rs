@@ -55,4 +55,12 @@ impl Effect for Breakage {
     fn needs_new_specimen(&self) -> bool {
         true
     }
+    /// Bonded clumps pack as rigid ones do only roughly (their spheres
+    /// yield a little), so the trials run on a bonded specimen; prepared
+    /// once with bonds that hold, it is continued at each strength (a
+    /// preparation breaks almost none: 4 at 0.3 MPa on the quick shapes
+    /// box, where shearing breaks ~400).
+    fn shared_specimen(&self, scenario: &LoadedScenario) -> Option<Vec<String>> {
+        Some(self.overrides(scenario, UNBREAKABLE))
+    }
 }
