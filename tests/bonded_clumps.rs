@@ -38,6 +38,21 @@ fn pair(p: BondParams, dt: Real) -> World {
     w
 }
 
+/// Pulls the pair apart at 0.4 m/s; the stretch from 2R in the step before
+/// its bond broke (None if it held for 200,000 steps).
+fn stretch_at_break(w: &mut World) -> Option<Real> {
+    w.stones.velocity[0] = Vec3::new(-0.2, 0.0, 0.0);
+    w.stones.velocity[1] = Vec3::new(0.2, 0.0, 0.0);
+    for _ in 0..200_000 {
+        let before = w.stones.position[1].x - w.stones.position[0].x - 2.0 * R;
+        w.step().unwrap();
+        if w.broken_bonds() == 1 {
+            return Some(before);
+        }
+    }
+    None
+}
+
 /// Bond normal stiffness K = k_n A = E_b / (2R) x pi R^2; two equal spheres
 /// of mass m oscillate about the rest length with period 2 pi sqrt(m* / K),
 /// m* = m / 2. Checked to 1 % over three periods (undamped).
@@ -74,18 +89,7 @@ fn bonded_pair_oscillates_at_the_bond_stiffness() {
 fn bond_breaks_at_its_tensile_strength() {
     let strength = 2e5;
     let mut w = pair(params(strength, 0.0), 1e-7);
-    w.stones.velocity[0] = Vec3::new(-0.2, 0.0, 0.0);
-    w.stones.velocity[1] = Vec3::new(0.2, 0.0, 0.0);
-    let mut stretch_at_break = None;
-    for _ in 0..200_000 {
-        let before = w.stones.position[1].x - w.stones.position[0].x - 2.0 * R;
-        w.step().unwrap();
-        if w.broken_bonds() == 1 {
-            stretch_at_break = Some(before);
-            break;
-        }
-    }
-    let stretch = stretch_at_break.expect("the bond must break");
+    let stretch = stretch_at_break(&mut w).expect("the bond must break");
     let theory = strength * 2.0 * R / 1e9;
     println!("stretch at break {stretch:.4e} m (theory {theory:.4e} m)");
     assert!((stretch - theory).abs() / theory < 0.02);
@@ -106,18 +110,7 @@ fn bonds_take_renewed_parameters() {
     let kept = w.renew_bond_params(|t, _| (t.name == "pair").then(|| params(strength, 0.0)));
     assert!(kept.is_empty(), "{kept:?}");
     assert_eq!(w.bond_families[0].params.tensile_strength, strength);
-    w.stones.velocity[0] = Vec3::new(-0.2, 0.0, 0.0);
-    w.stones.velocity[1] = Vec3::new(0.2, 0.0, 0.0);
-    let mut stretch_at_break = None;
-    for _ in 0..200_000 {
-        let before = w.stones.position[1].x - w.stones.position[0].x - 2.0 * R;
-        w.step().unwrap();
-        if w.broken_bonds() == 1 {
-            stretch_at_break = Some(before);
-            break;
-        }
-    }
-    let stretch = stretch_at_break.expect("the renewed bond must break");
+    let stretch = stretch_at_break(&mut w).expect("the renewed bond must break");
     let theory = strength * 2.0 * R / 1e9;
     assert!((stretch - theory).abs() / theory < 0.02, "stretch at break {stretch:.4e} m, theory {theory:.4e} m");
     assert_eq!(w.renew_bond_params(|_, _| None), ["pair"]);
