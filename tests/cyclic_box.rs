@@ -27,7 +27,9 @@
 //! their interlocking. So the test asserts what held on the mean of five
 //! specimens (rolling resistance well below spheres), checks that every
 //! model settles at a falling rate, prints all four, and leaves the full
-//! order to the seed-scale scenario (scenarios/seed004_shapes.toml).
+//! order to the seed-scale scenario (scenarios/seed004_shapes.toml, where
+//! after 5 cycles spheres settled 15.2 mm and clumps 6.99 mm: docs/seeds.md
+//! §5.1).
 
 use ballast::error::InputError;
 use ballast::run::{RunOptions, run};
