@@ -115,14 +115,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
     let baseline = evaluator.evaluate("baseline", &[], None)?;
     let seed = scenario.scenario.simulation.seed;
     let (seeds, probe) = rayon::join(
-        || {
-            (1..=options.noise_seeds as u64)
-                .into_par_iter()
-                .map(|k| {
-                    evaluator.evaluate(&format!("seed{}", seed + k), &[format!("simulation.seed={}", seed + k)], None)
-                })
-                .collect::<anyhow::Result<Vec<Evaluation>>>()
-        },
+        || other_seeds(&evaluator, "", &[], seed, options.noise_seeds),
         || probe(&evaluator, &scenario, &baseline),
     );
     let (seeds, probe) = (seeds?, probe?);
@@ -166,7 +159,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             if effect.needs_new_specimen() && options.model_noise_seeds > 0 {
                 let widened =
                     model_noise(&evaluator, effect.as_ref(), &model, first, &noise, options.model_noise_seeds)?;
-                first.result = judge(&evaluator, effect.as_ref(), &model, first, &on, &widened);
+                first.result = judge(&evaluator, effect.as_ref(), &model, &first.trials, &on, &widened);
                 if first.result.supported {
                     noise = widened;
                 }
@@ -266,9 +259,8 @@ struct Current<'a> {
     on_baseline_specimen: bool,
 }
 
-/// One effect's fit: every trial's run, and what they show.
-struct Fitted {
-    result: EffectResult,
+/// The runs of one effect's fit.
+struct Trials {
     /// (strength, run) of each trial in order; None where it failed.
     runs: Vec<(Real, Option<Evaluation>)>,
     /// Why a trial failed (the last failure).
@@ -277,10 +269,16 @@ struct Fitted {
     corrected: bool,
 }
 
+/// One effect's fit: its trials and what they show.
+struct Fitted {
+    result: EffectResult,
+    trials: Trials,
+}
+
 impl Fitted {
     /// The run at the best strength.
     fn best(&self) -> Option<&Evaluation> {
-        self.runs.iter().find(|(s, _)| *s == self.result.best).and_then(|(_, e)| e.as_ref())
+        self.trials.runs.iter().find(|(s, _)| *s == self.result.best).and_then(|(_, e)| e.as_ref())
     }
 }
 
@@ -321,63 +319,47 @@ fn fit_effect(
         runs.push((strength, run));
         error
     });
-    let mut fitted = Fitted { result: empty_result(effect, model), runs, failure, corrected };
-    fitted.result = judge(evaluator, effect, model, &fitted, current, noise);
-    fitted
+    let trials = Trials { runs, failure, corrected };
+    Fitted { result: judge(evaluator, effect, model, &trials, current, noise), trials }
 }
 
-/// What `fitted`'s runs show under `noise`: the best strength, its
+/// What an effect's `trials` show under `noise`: the best strength, its
 /// interval, the misfit reached and the verdict.
 fn judge(
     evaluator: &Evaluator,
     effect: &dyn Effect,
     model: &crate::scenario::LoadedScenario,
-    fitted: &Fitted,
+    trials: &Trials,
     current: &Current,
     noise: &NoiseFloor,
 ) -> EffectResult {
     let (lo, hi) = effect.range(model);
-    let misfit = |e: &Evaluation| noise.objective.misfit(&evaluator.evidence(e), fitted.corrected);
-    let trials = fitted.runs.iter().map(|(s, e)| (*s, e.as_ref().map_or(Real::INFINITY, misfit))).collect();
-    let fit = fit::Fit::from_trials(trials, lo);
+    let misfit = |e: &Evaluation| noise.objective.misfit(&evaluator.evidence(e), trials.corrected);
+    let errors = trials.runs.iter().map(|(s, e)| (*s, e.as_ref().map_or(Real::INFINITY, misfit))).collect();
+    let fit = fit::Fit::from_trials(errors, lo);
     let reduction = misfit(current.evaluation) - fit.error;
     // Supported: the effect lowers the misfit by more than chi-square's own
     // fluctuation (floor - 1), a test of the nested model; the current model
     // need not fail the floor first, since a mean over many features can hide
     // one feature's clear miss (a pre-peak stiffness 50 % low).
     let supported = fit.error.is_finite() && reduction > noise.floor - 1.0;
-    let verdict = match (&fitted.failure, fit.error.is_finite()) {
+    let verdict = match (&trials.failure, fit.error.is_finite()) {
         (Some(why), false) => format!("could not be evaluated: {why}"),
         _ if supported => "supported".to_string(),
         _ => "not above the noise floor".to_string(),
     };
     EffectResult {
-        interval: fit.interval(lo, hi, effect.scale(), noise.floor - 1.0),
+        name: effect.name().to_string(),
+        signature: effect.signature().to_string(),
+        unit: effect.unit().to_string(),
+        off: effect.off(model),
         best: fit.best,
+        interval: fit.interval(lo, hi, effect.scale(), noise.floor - 1.0),
         error: fit.error,
         reduction,
         supported,
         verdict,
         trials: fit.trials,
-        ..empty_result(effect, model)
-    }
-}
-
-/// An effect's result before any trial.
-fn empty_result(effect: &dyn Effect, model: &crate::scenario::LoadedScenario) -> EffectResult {
-    let (lo, hi) = effect.range(model);
-    EffectResult {
-        name: effect.name().to_string(),
-        signature: effect.signature().to_string(),
-        unit: effect.unit().to_string(),
-        off: effect.off(model),
-        best: lo,
-        interval: (lo, hi),
-        error: Real::INFINITY,
-        reduction: 0.0,
-        supported: false,
-        verdict: String::new(),
-        trials: Vec::new(),
     }
 }
 
@@ -394,16 +376,28 @@ fn model_noise(
 ) -> anyhow::Result<NoiseFloor> {
     let best = fitted.best().expect("a supported fit has its best run");
     let overrides = effect.overrides(model, fitted.result.best);
-    let seed = model.scenario.simulation.seed;
-    let runs = (1..=seeds as u64)
+    let label = format!("{}_", effect.name());
+    let runs = other_seeds(evaluator, &label, &overrides, model.scenario.simulation.seed, seeds)?;
+    let specimens: Vec<Evidence> = std::iter::once(best).chain(&runs).map(|e| evaluator.evidence(e)).collect();
+    noise.for_model(evaluator.rig, effect.name(), &specimens)
+}
+
+/// The variant `overrides` on `count` new specimens, seeds `seed + 1`
+/// onwards, in parallel (labelled `{label}seed{n}`).
+fn other_seeds(
+    evaluator: &Evaluator,
+    label: &str,
+    overrides: &[String],
+    seed: u64,
+    count: usize,
+) -> anyhow::Result<Vec<Evaluation>> {
+    (1..=count as u64)
         .into_par_iter()
         .map(|k| {
             let set: Vec<String> = overrides.iter().cloned().chain([format!("simulation.seed={}", seed + k)]).collect();
-            evaluator.evaluate(&format!("{}_seed{}", effect.name(), seed + k), &set, None)
+            evaluator.evaluate(&format!("{label}seed{}", seed + k), &set, None)
         })
-        .collect::<anyhow::Result<Vec<Evaluation>>>()?;
-    let specimens: Vec<Evidence> = std::iter::once(best).chain(&runs).map(|e| evaluator.evidence(e)).collect();
-    noise.for_model(evaluator.rig, effect.name(), &specimens)
+        .collect()
 }
 
 /// The phase errors of every curve, in words.
