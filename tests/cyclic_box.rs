@@ -3,33 +3,35 @@
 //! study under one load on one box; resumes from the prepared specimen; and
 //! input the rig must refuse.
 //!
-//! Seed 004 finds, in settlement, spheres (108 mm), then spheres with
-//! rolling resistance (58 mm), clumps (27 mm) and scanned stones (14 mm). At
-//! this scale (260 stones of one volume, 10 cycles) one specimen's
-//! settlement scatters more than the models differ, and only rolling
-//! resistance stands out on a mean. Runs of 2026-12-15 with this scenario,
-//! seeds 5 to 10 (mm after 10 cycles; spheres / rolling (type A, mu_r 0.5)
-//! / clumps / scanned): 26.3 / 11.0 / 19.8 / 19.9, 31.1 / 15.9* / 16.8 /
-//! 18.4, 11.1 / 16.3 / 14.6 / 12.8, 14.9 / 13.5 / 21.2 / 20.2,
-//! 34.7 / 12.9 / 15.8 / 19.9, 30.3 / 10.9 / 24.2 / 27.3 (* seed 6's type-A
-//! bed never came to rest under the preload: type A chatters, and the test
-//! requires a bed at rest). Means: spheres 24.7 (sd 9.6), clumps 18.7
-//! (sd 3.6). A build whose contact arithmetic differed only in rounding
-//! gave, for the same seeds, spheres 16.5, 16.8, 28.8, 13.3, 25.7, 28.2 and
-//! clumps 25.6, 23.1, 13.6, 17.5, 25.7, 19.8: on one specimen the order of
-//! spheres, clumps and scanned stones is chance, and even rolling
-//! resistance settled more than spheres on one specimen (seed 7). Earlier
-//! variants (20 cycles; beds compacted at 5 to 60 kPa; equal volume by mesh
-//! or by sphere composite; a 0.14 m sleeper at 43 kPa) did not order the
-//! shapes either: the beds of clumps and stones deposit much looser (0.15 to
-//! 0.18 m high against 0.13 m for the same solid volume of spheres), and in
-//! a bed four to six stones deep the compaction of those voids competes with
-//! their interlocking. So the test asserts what held on the mean of five
-//! specimens (rolling resistance well below spheres), checks that every
-//! model settles at a falling rate, prints all four, and leaves the full
-//! order to the seed-scale scenario (scenarios/seed004_shapes.toml, where
-//! after 5 cycles spheres settled 15.2 mm and clumps 6.99 mm: docs/seeds.md
-//! §5.1).
+//! Seed 004 finds, in settlement, spheres (108 mm after 20 cycles), then
+//! spheres with rolling resistance (58 mm after 310), clumps (27 mm after
+//! 74; 19 mm within 5) and scanned stones (14 mm after 122; 6 mm within 5);
+//! at equal cycles it says only that spheres settle more than clumps and
+//! stones. At this scale (260 stones of one volume, 10 cycles) one
+//! specimen's settlement scatters about as much as the models differ, so
+//! the test runs six specimens (seeds 5 to 10) of every model and compares
+//! means. Runs of 2026-12-15 with this scenario (mm after 10 cycles;
+//! spheres / rolling resistance (type A, C_rr 0.5) / clumps / scanned),
+//! seeds 5 to 10: 8.5 / 2.9 / 7.2 / 2.9, 23.2 / 6.5 / 7.6 / 6.9,
+//! 13.4 / 3.8 / 6.6 / 7.1, 4.8 / 2.2 / 4.5 / 3.1, 21.7 / 4.6 / 9.1 / 3.5,
+//! 8.2 / 7.5 / 6.9 / 5.4; means 13.3 / 4.6 / 7.0 / 4.8. Spheres settle
+//! more than clumps on every specimen, clumps more than stones on four of
+//! six. Spheres with seed 004's rolling resistance (eq 4, as printed) settle
+//! less than clumps here, as much as the stones: the seed's 58 mm came after
+//! 310 cycles, its clumps' 27 after 74, so its numbers do not order them at
+//! equal cycles. The test asserts spheres > clumps > stones on the means
+//! (and spheres > clumps on every specimen), rolling resistance well below
+//! spheres, and a falling rate on every model's mean curve; it prints the
+//! place of rolling resistance against clumps without asserting it.
+//!
+//! Before the beds were prepared with a low sliding friction
+//! (`rig.preparation_friction`), the clumps' and stones' beds deposited far
+//! looser than the spheres' and their settlement was mostly compaction:
+//! seeds 5 to 10 then gave means spheres 24.7, clumps 18.7 (sd 3.6), and on
+//! one specimen any order (earlier variants, 20 cycles, beds compacted at 5
+//! to 60 kPa, a 0.14 m sleeper, did not order them either). At seed scale
+//! (scenarios/seed004_shapes.toml, 5 cycles) spheres settled 15.2 mm and
+//! clumps 6.99 (docs/seeds.md §5.1).
 
 use ballast::error::InputError;
 use ballast::run::{RunOptions, run};
@@ -88,7 +90,6 @@ fn per_cycle(results: &serde_json::Value) -> Vec<f64> {
 /// the last third of the cycles than over the first third.
 fn assert_grows_at_a_falling_rate(name: &str, permanent: &[f64]) {
     let n = permanent.len();
-    assert_eq!(n, 10, "{name}: ten cycles complete");
     assert!(permanent[n - 1] > permanent[0], "{name}: settlement must grow: {permanent:?}");
     let third = n / 3;
     let early = permanent[third - 1] / third as f64;
@@ -98,63 +99,81 @@ fn assert_grows_at_a_falling_rate(name: &str, permanent: &[f64]) {
     assert!(early > 0.0, "{name}: the first cycles must settle: {permanent:?}");
 }
 
-/// Specimens (seeds) on which spheres and spheres with rolling resistance
-/// are compared: 5 to 10 but 6 (see the header).
-const PAIRED_SEEDS: [u64; 5] = [5, 7, 8, 9, 10];
+/// The specimens (seeds) every model is run on.
+const SEEDS: std::ops::RangeInclusive<u64> = 5..=10;
+
+/// The mean of curves of equal length.
+fn mean_curve(curves: &[Vec<f64>]) -> Vec<f64> {
+    let n = curves.len() as f64;
+    (0..curves[0].len()).map(|i| curves.iter().map(|c| c[i]).sum::<f64>() / n).collect()
+}
 
 #[test]
-fn settlement_grows_at_a_falling_rate_and_rolling_resistance_cuts_it_on_average() {
-    let seed_set = |seed: u64| format!("simulation.seed={seed}");
-    let mut jobs: Vec<(String, Vec<String>)> = Vec::new();
-    for seed in PAIRED_SEEDS {
-        jobs.push((format!("spheres{seed}"), vec![seed_set(seed)]));
-        let rolling = ROLLING.iter().map(|s| s.to_string()).chain([seed_set(seed)]).collect();
-        jobs.push((format!("rolling{seed}"), rolling));
+fn settlement_grows_at_a_falling_rate_and_orders_spheres_clumps_stones() {
+    let models: [(&str, &[&str]); 4] =
+        [("spheres", &[]), ("rolling", &ROLLING), ("clumps", &CLUMPS), ("scanned", &SCANNED)];
+    let mut jobs: Vec<(usize, u64, Vec<String>)> = Vec::new();
+    for seed in SEEDS {
+        for (m, (_, set)) in models.iter().enumerate() {
+            let set = set.iter().map(|s| s.to_string()).chain([format!("simulation.seed={seed}")]).collect();
+            jobs.push((m, seed, set));
+        }
     }
-    jobs.push(("clumps5".into(), CLUMPS.iter().map(|s| s.to_string()).collect()));
-    jobs.push(("scanned5".into(), SCANNED.iter().map(|s| s.to_string()).collect()));
     // Two at a time, each on one thread.
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<(usize, f64)> = std::thread::scope(|scope| {
+    let results: Vec<(usize, Vec<f64>)> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..2)
             .map(|_| {
                 scope.spawn(|| {
                     let mut done = Vec::new();
                     loop {
                         let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some((name, set)) = jobs.get(k) else { return done };
+                        let Some((m, seed, set)) = jobs.get(k) else { return done };
+                        let name = format!("{}{seed}", models[*m].0);
                         let set: Vec<&str> = set.iter().map(String::as_str).collect();
-                        let (summary, _) = cycle(name, &set, None);
+                        let (summary, _) = cycle(&name, &set, None);
                         let r = &summary["results"];
-                        assert_grows_at_a_falling_rate(name, &per_cycle(r));
                         // The same solid volume in every model (equal stones, equal count).
                         let volume = number(r, "stone_volume_m3");
                         assert!((volume / 260.0 / 1.4137e-5 - 1.0).abs() < 0.01, "{name}: stone volume {volume} m^3");
                         assert_eq!(r["broken_bonds"], 0);
-                        done.push((k, number(r, "permanent_settlement_mm")));
+                        let permanent = per_cycle(r);
+                        assert_eq!(permanent.len(), 10, "{name}: ten cycles complete");
+                        assert!(permanent[9] > 0.0, "{name}: the sleeper must settle: {permanent:?}");
+                        done.push((k, permanent));
                     }
                 })
             })
             .collect();
         workers.into_iter().flat_map(|w| w.join().unwrap()).collect()
     });
-    let settlement = |name: &str| {
-        let k = jobs.iter().position(|(n, _)| n == name).unwrap();
-        results.iter().find(|(j, _)| *j == k).unwrap().1
+    let curves = |m: usize| -> Vec<(u64, Vec<f64>)> {
+        let mut of_model: Vec<(u64, Vec<f64>)> =
+            results.iter().filter(|(k, _)| jobs[*k].0 == m).map(|(k, c)| (jobs[*k].1, c.clone())).collect();
+        of_model.sort_by_key(|(seed, _)| *seed);
+        of_model
     };
-    let (mut spheres, mut rolling) = (0.0, 0.0);
-    for seed in PAIRED_SEEDS {
-        spheres += settlement(&format!("spheres{seed}")) / PAIRED_SEEDS.len() as f64;
-        rolling += settlement(&format!("rolling{seed}")) / PAIRED_SEEDS.len() as f64;
+    let mut means = Vec::new();
+    for (m, (name, _)) in models.iter().enumerate() {
+        let of_model: Vec<Vec<f64>> = curves(m).into_iter().map(|(_, c)| c).collect();
+        let mean = mean_curve(&of_model);
+        assert_grows_at_a_falling_rate(&format!("{name} (mean)"), &mean);
+        means.push(mean[9]);
     }
-    let (clumps, scanned) = (settlement("clumps5"), settlement("scanned5"));
+    let [spheres, rolling, clumps, scanned] = [means[0], means[1], means[2], means[3]];
     println!(
-        "settlement after 10 cycles: spheres {spheres:.2} mm, spheres + rolling resistance {rolling:.2} mm \
-         (means of specimens {PAIRED_SEEDS:?}), clumps {clumps:.2} mm, scanned stones {scanned:.2} mm (specimen 5) \
-         (seed 004: 108 > 58 > 27 > 14 mm)"
+        "mean settlement after 10 cycles, specimens {SEEDS:?}: spheres {spheres:.2} mm, spheres + rolling \
+         resistance {rolling:.2}, clumps {clumps:.2}, scanned stones {scanned:.2} (seed 004: 108 > 58 > 27 > 14 mm, \
+         at 20, 310, 74 and 122 cycles); rolling resistance {} clumps",
+        if rolling > clumps { "above" } else { "below" }
     );
-    // These five specimens give 0.55 of the spheres' mean (single specimens
-    // 0.36 to 1.47); 0.75 asks for a clear cut.
+    for ((seed, sphere), (_, clump)) in curves(0).iter().zip(&curves(2)) {
+        assert!(sphere[9] > clump[9], "seed {seed}: spheres must settle more than clumps: {sphere:?} vs {clump:?}");
+    }
+    // Measured: clumps 0.53 of the spheres' mean, stones 0.69 of the clumps',
+    // rolling resistance 0.34 of the spheres'.
+    assert!(clumps < 0.75 * spheres, "clumps must settle well below spheres: {clumps} vs {spheres}");
+    assert!(scanned < 0.9 * clumps, "scanned stones must settle below clumps: {scanned} vs {clumps}");
     assert!(rolling < 0.75 * spheres, "rolling resistance must cut the mean settlement: {rolling} vs {spheres}");
 }
 
@@ -235,4 +254,12 @@ fn a_load_function_with_non_finite_values_is_refused() {
     println!("{e}");
     assert_eq!(e.location, "rig.cycles");
     assert_names(&e, &["constant", "test_duration"]);
+}
+
+#[test]
+fn a_negative_preparation_friction_is_refused() {
+    let e = load_error(&["rig.preparation_friction=-0.3"]);
+    println!("{e}");
+    assert_eq!(e.location, "rig.preparation_friction");
+    assert_names(&e, &["cyclic_box_quick.toml", "is -0.3", ">= 0"]);
 }

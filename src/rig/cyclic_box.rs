@@ -25,6 +25,8 @@
 
 use super::PlotSpec;
 use super::parts::{box_walls, cuboid};
+use super::preparation::preparation_laws;
+use crate::contact::law::PairTable;
 use crate::error::{InputError, InputResult};
 use crate::load::LoadFunction;
 use crate::math::{Pose, Real, Vec3};
@@ -116,6 +118,15 @@ pub struct CyclicBoxSpec {
     /// Longest compaction, s.
     #[serde(default = "default_hold_max")]
     pub compaction_max_time: Real,
+    /// Sliding friction between stones while the bed is deposited and
+    /// compacted, with cohesion off, so that every shape model starts from a
+    /// bed packed as densely as its shape lets it (as a lab bed compacted to
+    /// a density). Rolling resistance stays on: in a shape study it stands
+    /// in for shape (seed 004 §2.1), and shape acts in the deposition too.
+    /// The scenario's laws apply from the moment the sleepers are placed.
+    /// Default: the scenario's laws throughout.
+    #[serde(default)]
+    pub preparation_friction: Option<Real>,
     /// Rest: stones' kinetic energy below this fraction of its peak ...
     #[serde(default = "default_rest")]
     pub rest_kinetic_ratio: Real,
@@ -194,6 +205,11 @@ impl CyclicBoxSpec {
                     format!("is {:?} ({axis} = {size}); allowed: three finite sizes > 0, m", self.sleeper_size),
                 );
             }
+        }
+        if let Some(mu) = self.preparation_friction
+            && !(mu >= 0.0 && mu.is_finite())
+        {
+            return fail("preparation_friction", format!("is {mu}; allowed: a finite value >= 0"));
         }
         if let Some(stress) = self.compaction_stress_kpa
             && !(stress > 0.0 && stress.is_finite())
@@ -462,6 +478,8 @@ pub struct CyclicBox {
     max_settlement: Real,
     records: Vec<CycleRecord>,
     announced: bool,
+    /// The scenario's laws, held back while preparing with `preparation_friction`.
+    test_laws: Option<PairTable>,
 }
 
 impl CyclicBox {
@@ -471,6 +489,10 @@ impl CyclicBox {
         let wall = built.material(&spec.wall_material).expect("checked material");
         let sleeper_material = built.material(&spec.sleeper_material).expect("checked material");
         let fill_top = loaded.scenario.fills.iter().filter_map(|f| f.region.map(|r| r[1][2])).fold(0.0, Real::max);
+        let test_laws = spec.preparation_friction.map(|mu| {
+            let prep = preparation_laws(loaded, &built.world.materials, mu, true);
+            std::mem::replace(&mut built.world.laws, prep)
+        });
         let world = &mut built.world;
         let (l, w) = (spec.length, spec.width);
         let wall_top = spec.height.max(fill_top);
@@ -556,6 +578,7 @@ impl CyclicBox {
             max_settlement: 0.0,
             records: Vec::new(),
             announced: false,
+            test_laws,
         })
     }
 
@@ -676,6 +699,9 @@ impl CyclicBox {
 
     /// Puts each sleeper just above the highest stone under it and frees it.
     fn place_sleepers(&mut self, world: &mut World) {
+        if let Some(laws) = self.test_laws.take() {
+            world.laws = laws;
+        }
         self.pack_height = Self::pack_top(world);
         let half = [0.5 * self.spec.sleeper_size[0], 0.5 * self.spec.sleeper_size[1]];
         for sleeper in &self.sleepers {
@@ -907,6 +933,7 @@ impl CyclicBox {
             "stone_mass_kg": stone_mass,
             "pack_height_m": self.pack_height,
             "compaction_stress_kPa": self.spec.compaction_stress_kpa,
+            "preparation_friction": self.spec.preparation_friction,
             "compacted_height_m": self.compacted_height,
             "compaction_at_rest": self.compaction_at_rest,
             "phase_start_times_s": self.phase_times.iter().map(|(p, t)| (format!("{p:?}"), serde_json::json!(*t))).collect::<serde_json::Map<_, _>>(),

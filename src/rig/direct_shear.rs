@@ -6,9 +6,9 @@
 
 use super::PlotSpec;
 use super::parts::{PlateServo, box_walls, cuboid};
-use crate::contact::law::{PairTable, RollingChoice};
+use super::preparation::preparation_laws;
+use crate::contact::law::PairTable;
 use crate::error::{InputError, InputResult};
-use crate::material::Material;
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
 use crate::scenario::{BuiltWorld, LoadedScenario};
@@ -211,7 +211,7 @@ impl DirectShear {
         let wall = material(&spec.wall_material, "wall_material")?;
         let block_material = spec.lower_block.as_deref().map(|m| material(m, "lower_block")).transpose()?;
         let test_laws = spec.preparation_friction.map(|mu| {
-            let prep = preparation_laws(loaded, &built.world.materials, mu);
+            let prep = preparation_laws(loaded, &built.world.materials, mu, false);
             std::mem::replace(&mut built.world.laws, prep)
         });
         let world = &mut built.world;
@@ -488,24 +488,4 @@ impl DirectShear {
             },
         ]
     }
-}
-
-/// The scenario's laws with stone–stone pairs at friction `mu`, no rolling
-/// resistance and no cohesion.
-fn preparation_laws(loaded: &LoadedScenario, materials: &[Material], mu: Real) -> PairTable {
-    let s = &loaded.scenario;
-    let stones: Vec<&str> = s.fills.iter().map(|f| f.material.as_str()).collect();
-    let index = |name: &str| s.materials.iter().position(|m| m.name == name).expect("validated material name");
-    let mut laws = PairTable::new(materials.len());
-    for row in &s.interactions {
-        let mut law = row.law.clone();
-        if row.materials.iter().all(|m| stones.contains(&m.as_str())) {
-            law.friction = mu;
-            law.rolling = RollingChoice::None;
-            law.cohesion_energy_density = 0.0;
-        }
-        let (a, b) = (index(&row.materials[0]), index(&row.materials[1]));
-        laws.set(a, b, law.law(&materials[a], &materials[b]));
-    }
-    laws
 }

@@ -8,6 +8,7 @@ pub mod bulk_density;
 pub mod cyclic_box;
 pub mod direct_shear;
 pub mod parts;
+pub mod preparation;
 pub mod push_test;
 pub mod repose;
 pub mod settle;

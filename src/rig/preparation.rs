@@ -1,0 +1,35 @@
+//! Specimen preparation with other laws than the test's: the stones slide on
+//! a low friction, without cohesion, while they are deposited and
+//! compacted, so that the specimen packs densely whatever the sliding
+//! friction under test (as a lab specimen compacted to a density). The rig
+//! puts the scenario's laws back when its test begins.
+
+use crate::contact::law::{PairTable, RollingChoice};
+use crate::material::Material;
+use crate::math::Real;
+use crate::scenario::LoadedScenario;
+
+/// The scenario's contact laws with `mu` as the sliding friction between
+/// stone materials and no cohesion between them; their rolling resistance
+/// is kept if `keep_rolling` (where it stands in for shape, as a stone's
+/// shape acts while it is deposited) and off otherwise (where it is a law
+/// under test); stone–wall laws as written.
+pub fn preparation_laws(loaded: &LoadedScenario, materials: &[Material], mu: Real, keep_rolling: bool) -> PairTable {
+    let s = &loaded.scenario;
+    let stones: Vec<&str> = s.fills.iter().map(|f| f.material.as_str()).collect();
+    let index = |name: &str| s.materials.iter().position(|m| m.name == name).expect("validated material name");
+    let mut laws = PairTable::new(materials.len());
+    for row in &s.interactions {
+        let mut law = row.law.clone();
+        if row.materials.iter().all(|m| stones.contains(&m.as_str())) {
+            law.friction = mu;
+            if !keep_rolling {
+                law.rolling = RollingChoice::None;
+            }
+            law.cohesion_energy_density = 0.0;
+        }
+        let (a, b) = (index(&row.materials[0]), index(&row.materials[1]));
+        laws.set(a, b, law.law(&materials[a], &materials[b]));
+    }
+    laws
+}
