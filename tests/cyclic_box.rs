@@ -6,20 +6,21 @@
 //! Seed 004 finds, in settlement, spheres (108 mm after 20 cycles), then
 //! spheres with rolling resistance (58 mm after 310), clumps (27 mm after
 //! 74; 19 mm within 5) and scanned stones (14 mm after 122; 6 mm within 5);
-//! at equal cycles it says only that spheres settle more than clumps and
-//! stones. At this scale (260 stones of one volume, 10 cycles) one
-//! specimen's settlement scatters about as much as the models differ, so
-//! the test runs six specimens (seeds 5 to 10) of every model and compares
-//! means. Runs of 2026-12-15 with this scenario (mm after 10 cycles;
+//! its Fig 10 orders them so over the first 70 cycles. At this scale (260
+//! stones of one volume, 10 cycles) one specimen's settlement scatters
+//! about as much as the models differ, so the test runs six specimens
+//! (seeds 5 to 10) of every model and compares means. Runs of 2026-12-15 with this scenario (mm after 10 cycles;
 //! spheres / rolling resistance (type A, C_rr 0.5) / clumps / scanned),
 //! seeds 5 to 10: 8.5 / 2.9 / 7.2 / 2.9, 23.2 / 6.5 / 7.6 / 6.9,
 //! 13.4 / 3.8 / 6.6 / 7.1, 4.8 / 2.2 / 4.5 / 3.1, 21.7 / 4.6 / 9.1 / 3.5,
 //! 8.2 / 7.5 / 6.9 / 5.4; means 13.3 / 4.6 / 7.0 / 4.8. Spheres settle
 //! more than clumps on every specimen, clumps more than stones on four of
-//! six. Spheres with seed 004's rolling resistance (eq 4, as printed) settle
-//! less than clumps here, as much as the stones: the seed's 58 mm came after
-//! 310 cycles, its clumps' 27 after 74, so its numbers do not order them at
-//! equal cycles. The test asserts spheres > clumps > stones on the means
+//! six. Spheres with seed 004's rolling resistance (eq 4 as printed, type A)
+//! settle less than clumps here, about as much as the stones, against the
+//! seed. They did in beds deposited at the test's friction too
+//! (means 12.9 against 18.7 mm, below): on this box a torque of
+//! 0.5 R_eq F_n holds a sphere more than the 1.5-aspect clump's shape
+//! holds a clump. The test asserts spheres > clumps > stones on the means
 //! (and spheres > clumps on every specimen), rolling resistance well below
 //! spheres, and a falling rate on every model's mean curve; it prints the
 //! place of rolling resistance against clumps without asserting it.
@@ -27,7 +28,8 @@
 //! Before the beds were prepared with a low sliding friction
 //! (`rig.preparation_friction`), the clumps' and stones' beds deposited far
 //! looser than the spheres' and their settlement was mostly compaction:
-//! seeds 5 to 10 then gave means spheres 24.7, clumps 18.7 (sd 3.6), and on
+//! seeds 5 to 10 then gave means spheres 24.7, clumps 18.7 (sd 3.6), stones
+//! 19.8, rolling resistance 12.9 (the five beds that came to rest), and on
 //! one specimen any order (earlier variants, 20 cycles, beds compacted at 5
 //! to 60 kPa, a 0.14 m sleeper, did not order them either). At seed scale
 //! (scenarios/seed004_shapes.toml, 5 cycles) spheres settled 15.2 mm and
