@@ -1,13 +1,18 @@
 //! The quick direct shear rig (scenarios/direct_shear_quick.toml): one
 //! specimen prepared and compacted, then sheared at three normal stresses
-//! and with rolling resistance, each from the same prepared specimen.
+//! and with rolling resistance, each from the same prepared specimen; and
+//! the servo over a clump specimen (scenarios/direct_shear_shapes_quick.toml).
 
 use ballast::run::{RunOptions, run};
 use ballast::scenario;
 use std::path::{Path, PathBuf};
 
 fn scenario_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/direct_shear_quick.toml")
+    shipped("direct_shear_quick.toml")
+}
+
+fn shipped(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -58,4 +63,22 @@ fn peak_rises_with_normal_stress_rolling_resistance_raises_friction_and_the_serv
         (number(&at_100, "peak_friction_angle_deg"), number(&with_rolling, "peak_friction_angle_deg"));
     println!("peak friction angle: spheres {plain:.1} deg, with rolling resistance {rolling_angle:.1} deg");
     assert!(rolling_angle > plain + 1.0, "rolling resistance must raise the peak friction angle");
+}
+
+/// Clumps of four spheres: each sub-sphere's dashpot carries its whole
+/// stone's mass, so the plate's stress jumps more with its velocity than
+/// over spheres; the servo cuts its gains for that (before, the stress
+/// alternated step by step between the target and 6 % above it).
+#[test]
+fn the_servo_holds_a_clump_specimen_within_2_percent() {
+    let loaded =
+        scenario::load(&shipped("direct_shear_shapes_quick.toml"), &["fill.0.shapes={ clump = 1 }".to_string()])
+            .unwrap();
+    let out = scratch("clumps");
+    let outcome = run(&loaded, &RunOptions { out, threads: 1, ..Default::default() }).unwrap();
+    assert_eq!(outcome.summary["status"], "test complete", "{}", outcome.summary);
+    let results = &outcome.summary["results"];
+    let deviation = number(results, "normal_stress_worst_deviation");
+    println!("clumps: worst normal stress deviation {:.2} %", 100.0 * deviation);
+    assert!(deviation < 0.02, "servo off by {:.1} % over clumps", 100.0 * deviation);
 }

@@ -21,6 +21,8 @@ pub struct ContactResult {
     pub normal_force: Real,
     /// Overlap, m.
     pub overlap: Real,
+    /// Normal damping coefficient, N s/m.
+    pub normal_damping: Real,
 }
 
 impl ContactResult {
@@ -259,7 +261,7 @@ fn ball_ball_contact(
     };
     let out = law.evaluate(&frame, history);
     Some((
-        ContactResult { normal_force: out.normal_force, overlap },
+        ContactResult { normal_force: out.normal_force, overlap, normal_damping: out.normal_damping },
         PairForce {
             force: out.force,
             torque_i: li.cross(out.force) + out.moment,
@@ -358,7 +360,7 @@ fn ball_surface_contact(
     };
     let out = law.evaluate(&frame, history);
     Some((
-        ContactResult { normal_force: out.normal_force, overlap },
+        ContactResult { normal_force: out.normal_force, overlap, normal_damping: out.normal_damping },
         PairForce {
             force: out.force,
             torque_i: lever.cross(out.force) + out.moment,

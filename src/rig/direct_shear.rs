@@ -379,7 +379,8 @@ impl DirectShear {
                     }
                 }
             }
-            Phase::Done => {}
+            // The servo keeps holding the normal stress, as a lab's does.
+            Phase::Done => self.plate.drive(world),
         }
     }
 
@@ -414,7 +415,11 @@ impl DirectShear {
         let tau = self.shear_stress(world, u);
         let sigma = self.plate.stress(world);
         let dz = self.plate_z(world) - self.plate_z0;
-        self.curve.push([u, tau, sigma, dz]);
+        // The curve (peak, residual, servo accuracy) is the shearing; rows
+        // after the half has stopped are in the series only.
+        if self.phase == Phase::Shear {
+            self.curve.push([u, tau, sigma, dz]);
+        }
         let c = sense::contact_stats(world);
         Some(vec![
             1e3 * u,

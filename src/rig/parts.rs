@@ -36,10 +36,10 @@ pub fn cuboid(centre: Vec3, half: Vec3) -> (SharedShape, Pose) {
     (SharedShape::cuboid(half.x, half.y, half.z), Pose::from_translation(centre))
 }
 
-/// Sum of the normal contact stiffnesses the stones press on a structure
-/// with, N/m (the servo's plant gain): 1.5 F / d for Hertz contacts, which is
-/// the tangent stiffness dF/dd.
-pub fn contact_stiffness(world: &World, structure: usize) -> Real {
+/// Sums over the contacts the stones press on a structure with (the servo's
+/// plant): normal stiffness, N/m (1.5 F / d for Hertz contacts, which is the
+/// tangent stiffness dF/dd), and normal damping, N s/m.
+pub fn contact_stiffness_and_damping(world: &World, structure: usize) -> (Real, Real) {
     let frames = world.surface_frames();
     world
         .surface_contacts
@@ -47,12 +47,16 @@ pub fn contact_stiffness(world: &World, structure: usize) -> Real {
         .iter()
         .zip(world.surface_results())
         .filter(|(key, r)| r.is_touching() && frames[key[1] as usize].structure as usize == structure)
-        .map(|(_, r)| 1.5 * r.normal_force.max(0.0) / r.overlap)
-        .sum()
+        .fold((0.0, 0.0), |(k, c), (_, r)| (k + 1.5 * r.normal_force.max(0.0) / r.overlap, c + r.normal_damping))
 }
 
 /// The servo's relaxation is PFC's divided by this (see `PlateServo::drive`).
 const SERVO_SOFTENING: Real = 4.0;
+
+/// Largest C G / A, the fraction by which a change of the plate's velocity
+/// comes back through the contacts' dashpots (C) as a velocity change in
+/// the next step; at 1 or more the loop rings at the step's period.
+const DAMPING_LOOP_GAIN: Real = 0.5;
 
 /// A plate held at a normal stress by a PI servo whose gains follow the
 /// specimen's present stiffness.
@@ -80,7 +84,7 @@ impl PlateServo {
     /// Sets the plate's velocity for the next step.
     pub fn drive(&mut self, world: &mut World) {
         let dt = world.dt;
-        let stiffness = contact_stiffness(world, self.structure);
+        let (stiffness, damping) = contact_stiffness_and_damping(world, self.structure);
         let speed = if stiffness > 0.0 {
             // PFC's rule removes half the error per step (alpha = 0.5) on an
             // elastic specimen. Here the contacts' viscous damping also makes
@@ -88,10 +92,16 @@ impl PlateServo {
             // C / K of ~4 steps), and at 0.5 the loop rings between the speed
             // limits. A quarter of the gain (and a four times slower integral)
             // keeps C G / A near 0.5, and the proportional lag while the
-            // specimen dilates stays near 1 % of the target.
+            // specimen dilates stays near 1 % of the target. Where C / K is
+            // larger (clumps: each sub-sphere's dashpot carries its whole
+            // stone's mass) the gains are cut to hold C G / A at 0.5: without
+            // that the stress alternated step by step between the target and
+            // 6 % above it.
             let gains = gains_from_stiffness(self.area, stiffness * SERVO_SOFTENING, dt);
-            self.servo.gain_p = gains.gain_p;
-            self.servo.gain_i = gains.gain_i / SERVO_SOFTENING;
+            let loop_gain = damping * gains.gain_p / self.area;
+            let cut = if loop_gain > DAMPING_LOOP_GAIN { DAMPING_LOOP_GAIN / loop_gain } else { 1.0 };
+            self.servo.gain_p = cut * gains.gain_p;
+            self.servo.gain_i = cut * gains.gain_i / SERVO_SOFTENING;
             self.servo.velocity(self.stress(world), dt)
         } else {
             // Nothing to press on yet: approach at full speed.

@@ -67,6 +67,9 @@ pub struct ContactForce {
     pub moment: Vec3,
     /// Normal force magnitude (signed: negative = net attraction), N.
     pub normal_force: Real,
+    /// Normal damping coefficient, N s/m (0 while the force is clipped at
+    /// zero): how much the force jumps when the normal velocity does.
+    pub normal_damping: Real,
 }
 
 impl PairLaw {
@@ -77,8 +80,10 @@ impl PairLaw {
         let (elastic, cn, kt, ct) = self.stiffness_and_damping(frame);
         let vn = n.dot(frame.velocity);
         let mut repulsion = elastic.force - cn * vn;
+        let mut normal_damping = cn;
         if !self.tensile && repulsion < 0.0 {
             repulsion = 0.0;
+            normal_damping = 0.0;
         }
         let normal_force = repulsion - self.cohesion.attraction(frame.overlap, frame.effective_radius);
 
@@ -107,7 +112,7 @@ impl PairLaw {
             }
         };
 
-        ContactForce { force: normal_force * n + tangential, moment, normal_force }
+        ContactForce { force: normal_force * n + tangential, moment, normal_force, normal_damping }
     }
 
     /// Elastic normal response, normal damping coefficient, tangential
