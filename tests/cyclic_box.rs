@@ -20,7 +20,9 @@
 //! seed. They did in beds deposited at the test's friction too
 //! (means 12.9 against 18.7 mm, below): on this box a torque of
 //! 0.5 R_eq F_n holds a sphere more than the 1.5-aspect clump's shape
-//! holds a clump. The test asserts spheres > clumps > stones on the means
+//! holds a clump. Weaker torques (C_rr 0.1 / 0.2 / 0.3, same seeds) gave
+//! means 7.2 / 6.6 / 7.0 mm: any type-A rolling resistance halves the
+//! spheres' settlement here and lands near the clumps. The test asserts spheres > clumps > stones on the means
 //! (and spheres > clumps on every specimen), rolling resistance well below
 //! spheres, and a falling rate on every model's mean curve; it prints the
 //! place of rolling resistance against clumps without asserting it.
