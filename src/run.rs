@@ -190,6 +190,7 @@ fn resume(loaded: &LoadedScenario, path: &Path) -> anyhow::Result<(World, Rig, S
     // extra force pass here would advance the contact histories twice.
     world.laws = laws;
     world.materials = materials;
+    rig.resume_preparation(loaded, &mut world);
     // A scenario that makes the clumps breakable continues the specimen's
     // rigid clumps as bonded ones where they lie (rather than ignoring its
     // bonds); bonds that would have broken in the preparation are missing.

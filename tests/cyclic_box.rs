@@ -201,6 +201,26 @@ fn resumes_from_the_prepared_specimen() {
     assert!(light < heavy, "a lighter load must settle less: {light} vs {heavy}");
 }
 
+/// A checkpoint written while the bed is still deposited at the preparation
+/// friction resumes with that friction (the resumed scenario's laws are the
+/// test's) and continues bit for bit.
+#[test]
+fn resumes_bit_for_bit_from_a_checkpoint_during_the_preparation() {
+    let loaded = scenario::load(&scenario_path(), &["rig.cycles=1".to_string()]).unwrap();
+    let step = 5_000; // 0.1 s: the stones are still falling
+    let out = scratch("midprep");
+    let options = RunOptions { out: out.clone(), threads: 1, checkpoint_at_step: Some(step), ..Default::default() };
+    let straight = run(&loaded, &options).unwrap();
+    let checkpoint = out.join(format!("checkpoint_{step}.bin"));
+    let resumed = run(
+        &loaded,
+        &RunOptions { out: scratch("midprep_resumed"), threads: 1, resume: Some(checkpoint), ..Default::default() },
+    )
+    .unwrap();
+    assert_eq!(straight.summary["status"], "test complete");
+    assert_eq!(straight.summary["state_hash"], resumed.summary["state_hash"], "the resumed preparation must not drift");
+}
+
 fn load_error(overrides: &[&str]) -> InputError {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     scenario::load(&scenario_path(), &overrides).expect_err("the scenario must be refused")

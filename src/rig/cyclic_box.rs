@@ -25,8 +25,7 @@
 
 use super::PlotSpec;
 use super::parts::{box_walls, cuboid};
-use super::preparation::preparation_laws;
-use crate::contact::law::PairTable;
+use super::preparation::HeldLaws;
 use crate::error::{InputError, InputResult};
 use crate::load::LoadFunction;
 use crate::math::{Pose, Real, Vec3};
@@ -479,7 +478,7 @@ pub struct CyclicBox {
     records: Vec<CycleRecord>,
     announced: bool,
     /// The scenario's laws, held back while preparing with `preparation_friction`.
-    test_laws: Option<PairTable>,
+    pub(super) test_laws: Option<HeldLaws>,
 }
 
 impl CyclicBox {
@@ -489,10 +488,7 @@ impl CyclicBox {
         let wall = built.material(&spec.wall_material).expect("checked material");
         let sleeper_material = built.material(&spec.sleeper_material).expect("checked material");
         let fill_top = loaded.scenario.fills.iter().filter_map(|f| f.region.map(|r| r[1][2])).fold(0.0, Real::max);
-        let test_laws = spec.preparation_friction.map(|mu| {
-            let prep = preparation_laws(loaded, &built.world.materials, mu, true);
-            std::mem::replace(&mut built.world.laws, prep)
-        });
+        let test_laws = spec.preparation_friction.map(|mu| HeldLaws::hold(loaded, &mut built.world, mu, true));
         let world = &mut built.world;
         let (l, w) = (spec.length, spec.width);
         let wall_top = spec.height.max(fill_top);
@@ -700,7 +696,7 @@ impl CyclicBox {
     /// Puts each sleeper just above the highest stone under it and frees it.
     fn place_sleepers(&mut self, world: &mut World) {
         if let Some(laws) = self.test_laws.take() {
-            world.laws = laws;
+            laws.release(world);
         }
         self.pack_height = Self::pack_top(world);
         let half = [0.5 * self.spec.sleeper_size[0], 0.5 * self.spec.sleeper_size[1]];

@@ -6,8 +6,7 @@
 
 use super::PlotSpec;
 use super::parts::{PlateServo, box_walls, cuboid};
-use super::preparation::preparation_laws;
-use crate::contact::law::PairTable;
+use super::preparation::HeldLaws;
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
@@ -193,7 +192,7 @@ pub struct DirectShear {
     /// Shear curve so far: (displacement m, shear stress Pa, normal stress Pa, vertical m).
     curve: Vec<[Real; 4]>,
     /// The scenario's laws, held back while preparing with `preparation_friction`.
-    test_laws: Option<PairTable>,
+    pub(super) test_laws: Option<HeldLaws>,
 }
 
 impl DirectShear {
@@ -210,10 +209,7 @@ impl DirectShear {
         };
         let wall = material(&spec.wall_material, "wall_material")?;
         let block_material = spec.lower_block.as_deref().map(|m| material(m, "lower_block")).transpose()?;
-        let test_laws = spec.preparation_friction.map(|mu| {
-            let prep = preparation_laws(loaded, &built.world.materials, mu, false);
-            std::mem::replace(&mut built.world.laws, prep)
-        });
+        let test_laws = spec.preparation_friction.map(|mu| HeldLaws::hold(loaded, &mut built.world, mu, false));
         let world = &mut built.world;
         let (l, w) = (spec.length, spec.width);
         let h1 = spec.lower_height;
@@ -354,7 +350,7 @@ impl DirectShear {
                 let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic.max(Real::MIN_POSITIVE);
                 if self.steady_for > 0.02 && quiet {
                     if let Some(laws) = self.test_laws.take() {
-                        world.laws = laws;
+                        laws.release(world);
                     }
                     self.phase = Phase::Shear;
                     self.phase_start = world.time;

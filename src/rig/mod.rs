@@ -73,6 +73,19 @@ impl Rig {
         }
     }
 
+    /// After a resume has given `world` the scenario's laws: a rig still
+    /// preparing its specimen with other laws goes on with them.
+    pub fn resume_preparation(&mut self, loaded: &LoadedScenario, world: &mut World) {
+        let held = match self {
+            Rig::DirectShear(r) => r.test_laws.as_mut(),
+            Rig::CyclicBox(r) => r.test_laws.as_mut(),
+            _ => None,
+        };
+        if let Some(held) = held {
+            held.resume(loaded, world);
+        }
+    }
+
     /// True once, when the specimen is prepared and the test proper begins
     /// (the runner then writes specimen.bin).
     pub fn specimen_ready(&mut self) -> bool {

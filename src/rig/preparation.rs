@@ -8,6 +8,37 @@ use crate::contact::law::{PairTable, RollingChoice};
 use crate::material::Material;
 use crate::math::Real;
 use crate::scenario::LoadedScenario;
+use crate::world::World;
+use serde::{Deserialize, Serialize};
+
+/// The test's laws, held back while the rig prepares its specimen with
+/// `preparation_laws` (checkpointed with the rig).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct HeldLaws {
+    test: PairTable,
+    friction: Real,
+    keep_rolling: bool,
+}
+
+impl HeldLaws {
+    /// Puts the preparation laws into `world` and holds its laws back.
+    pub fn hold(loaded: &LoadedScenario, world: &mut World, friction: Real, keep_rolling: bool) -> Self {
+        let prep = preparation_laws(loaded, &world.materials, friction, keep_rolling);
+        HeldLaws { test: std::mem::replace(&mut world.laws, prep), friction, keep_rolling }
+    }
+
+    /// The test begins: its laws go back into `world`.
+    pub fn release(self, world: &mut World) {
+        world.laws = self.test;
+    }
+
+    /// A run resumed during the preparation has just given `world` the
+    /// scenario's laws: they become the test's (a what-if may change them),
+    /// and the preparation goes on with its own.
+    pub fn resume(&mut self, loaded: &LoadedScenario, world: &mut World) {
+        *self = Self::hold(loaded, world, self.friction, self.keep_rolling);
+    }
+}
 
 /// The scenario's contact laws with `mu` as the sliding friction between
 /// stone materials and no cohesion between them; their rolling resistance
