@@ -151,16 +151,18 @@ fn settlement_grows_at_a_falling_rate_and_orders_spheres_clumps_stones() {
             .collect();
         workers.into_iter().flat_map(|w| w.join().unwrap()).collect()
     });
-    let curves = |m: usize| -> Vec<(u64, Vec<f64>)> {
-        let mut of_model: Vec<(u64, Vec<f64>)> =
-            results.iter().filter(|(k, _)| jobs[*k].0 == m).map(|(k, c)| (jobs[*k].1, c.clone())).collect();
-        of_model.sort_by_key(|(seed, _)| *seed);
-        of_model
-    };
+    // Each model's curves in seed order (jobs run seed by seed).
+    let mut results = results;
+    results.sort_by_key(|(k, _)| *k);
+    let mut by_model: Vec<Vec<(u64, Vec<f64>)>> = vec![Vec::new(); models.len()];
+    for (k, curve) in results {
+        let (m, seed, _) = &jobs[k];
+        by_model[*m].push((*seed, curve));
+    }
     let mut means = Vec::new();
-    for (m, (name, _)) in models.iter().enumerate() {
-        let of_model: Vec<Vec<f64>> = curves(m).into_iter().map(|(_, c)| c).collect();
-        let mean = mean_curve(&of_model);
+    for ((name, _), of_model) in models.iter().zip(&by_model) {
+        let curves: Vec<Vec<f64>> = of_model.iter().map(|(_, c)| c.clone()).collect();
+        let mean = mean_curve(&curves);
         assert_grows_at_a_falling_rate(&format!("{name} (mean)"), &mean);
         means.push(mean[9]);
     }
@@ -171,7 +173,7 @@ fn settlement_grows_at_a_falling_rate_and_orders_spheres_clumps_stones() {
          at 20, 310, 74 and 122 cycles); rolling resistance {} clumps",
         if rolling > clumps { "above" } else { "below" }
     );
-    for ((seed, sphere), (_, clump)) in curves(0).iter().zip(&curves(2)) {
+    for ((seed, sphere), (_, clump)) in by_model[0].iter().zip(&by_model[2]) {
         assert!(sphere[9] > clump[9], "seed {seed}: spheres must settle more than clumps: {sphere:?} vs {clump:?}");
     }
     // Measured: clumps 0.53 of the spheres' mean, stones 0.69 of the clumps',

@@ -45,7 +45,7 @@ impl HeldLaws {
 /// is kept if `keep_rolling` (where it stands in for shape, as a stone's
 /// shape acts while it is deposited) and off otherwise (where it is a law
 /// under test); stone–wall laws as written.
-pub fn preparation_laws(loaded: &LoadedScenario, materials: &[Material], mu: Real, keep_rolling: bool) -> PairTable {
+fn preparation_laws(loaded: &LoadedScenario, materials: &[Material], mu: Real, keep_rolling: bool) -> PairTable {
     let s = &loaded.scenario;
     let stones: Vec<&str> = s.fills.iter().map(|f| f.material.as_str()).collect();
     let index = |name: &str| s.materials.iter().position(|m| m.name == name).expect("validated material name");
