@@ -1,5 +1,5 @@
-//! Rolling resistance: a rolling sphere decelerates as the constant-torque
-//! theory predicts, and a tetrahedral heap stands still under EPSD while type
+//! Rolling resistance: a rolling and a twisting sphere decelerate as the
+//! constant-torque theory predicts, and a tetrahedral heap stands still under EPSD while type
 //! A chatters.
 
 mod common;
@@ -46,6 +46,43 @@ fn constant_torque_rolling_decelerates_at_five_sevenths_mu_r_g() {
     println!("stop after {stop_time:.4} s (theory {:.4}), {distance:.5} m (theory {:.5})", v0 / a, v0 * v0 / (2.0 * a));
     assert!((stop_time - v0 / a).abs() / (v0 / a) < 0.02);
     assert!((distance - v0 * v0 / (2.0 * a)).abs() / (v0 * v0 / (2.0 * a)) < 0.02);
+}
+
+/// Seed 004's eq 4 opposes the whole relative angular velocity, twisting
+/// included: a sphere resting on a plane and spinning about the plane's
+/// normal (no rolling, no slip at the contact point) is braked by the moment
+/// mu_r R m g, so it decelerates at mu_r R m g / I = 5/2 mu_r g / R and stops
+/// after omega0 R / (5/2 mu_r g). Checked to 2 %. EPSD (Ai et al.) resists
+/// rolling only and leaves the spin alone (to 0.1 %).
+#[test]
+fn constant_torque_brakes_a_twisting_sphere_at_five_halves_mu_r_g_over_r() {
+    let (r, rho, e, nu, spin, mu_r): (Real, Real, Real, Real, Real, Real) = (0.01, 2600.0, 1e8, 0.25, 20.0, 0.05);
+    let twirl = |rolling: RollingChoice, duration: Real| {
+        let mut spec = InteractionSpec::new(0.5, 0.8);
+        spec.rolling = rolling;
+        spec.rolling_friction = mu_r;
+        let mut w = world(vec![material("rock", e, nu, rho), rigid()], &spec, Vec3::new(0.0, 0.0, -G), 2e-5);
+        add_floor(&mut w, 1);
+        let m = rho * 4.0 / 3.0 * PI * r.powi(3);
+        let z = r - resting_overlap(m, r, e / (1.0 - nu * nu));
+        add_sphere(&mut w, r, 0, Vec3::new(0.0, 0.0, z), Vec3::ZERO, Vec3::new(0.0, 0.0, spin));
+        let mut stop_time = None;
+        while w.time < duration {
+            w.step().unwrap();
+            if stop_time.is_none() && w.stones.angular_velocity[0].z <= 0.0 {
+                stop_time = Some(w.time);
+            }
+        }
+        (stop_time, w.stones.angular_velocity[0].z)
+    };
+    let theory = spin * r / (2.5 * mu_r * G);
+    let (stop_time, _) = twirl(RollingChoice::Constant, 1.5 * theory);
+    let stop_time = stop_time.expect("type A stops the spin");
+    println!("type A: spin stops after {stop_time:.4} s (theory {theory:.4})");
+    assert!((stop_time - theory).abs() / theory < 0.02);
+    let (epsd_stop, epsd_spin) = twirl(RollingChoice::Epsd, theory);
+    println!("EPSD: spin {epsd_spin:.4} rad/s after {theory:.4} s (started at {spin})");
+    assert!(epsd_stop.is_none() && (epsd_spin - spin).abs() / spin < 1e-3, "EPSD must not resist twisting");
 }
 
 /// Three spheres in a touching triangle with a fourth on top, on a floor

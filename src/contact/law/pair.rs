@@ -98,9 +98,8 @@ impl PairLaw {
         let moment = match self.rolling {
             RollingModel::None => Vec3::ZERO,
             rolling => {
-                let w = frame.angular_velocity;
                 let input = RollingInput {
-                    rolling_velocity: w - n * n.dot(w),
+                    relative_angular_velocity: frame.angular_velocity,
                     normal: n,
                     normal_force: repulsion.max(0.0),
                     effective_radius: frame.effective_radius,

@@ -8,9 +8,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum RollingModel {
     None,
-    /// Type A (seed 004 eq 4): constant moment mu_r R* Fn against the rolling
-    /// direction. Its direction flips with the sign of omega, so it chatters in
-    /// static packs.
+    /// Type A, seed 004 eq 4 as printed (and STAR-CCM+'s constant torque):
+    /// a moment mu_r R* Fn against the whole relative angular velocity
+    /// omega_i - omega_j, so it resists twisting about the normal as well as
+    /// rolling. Its direction flips with the sign of omega, so it chatters
+    /// in static packs.
     ConstantTorque {
         coefficient: Real,
     },
@@ -26,8 +28,8 @@ pub enum RollingModel {
 /// What a rolling law needs about one contact.
 #[derive(Debug, Clone, Copy)]
 pub struct RollingInput {
-    /// Relative rolling angular velocity (omega_i - omega_j, normal part removed).
-    pub rolling_velocity: Vec3,
+    /// Relative angular velocity omega_i - omega_j.
+    pub relative_angular_velocity: Vec3,
     pub normal: Vec3,
     pub normal_force: Real,
     pub effective_radius: Real,
@@ -45,9 +47,10 @@ impl RollingModel {
         match *self {
             RollingModel::None => Vec3::ZERO,
             RollingModel::ConstantTorque { coefficient } => {
-                let speed = input.rolling_velocity.length();
+                let w = input.relative_angular_velocity;
+                let speed = w.length();
                 if speed > 0.0 {
-                    -(coefficient * input.effective_radius * input.normal_force / speed) * input.rolling_velocity
+                    -(coefficient * input.effective_radius * input.normal_force / speed) * w
                 } else {
                     Vec3::ZERO
                 }
@@ -59,6 +62,9 @@ impl RollingModel {
 
 fn epsd_moment(spring: &mut Vec3, input: &RollingInput, coefficient: Real, viscous_ratio: Real) -> Vec3 {
     let n = input.normal;
+    let w = input.relative_angular_velocity;
+    // Ai et al.'s spring resists rolling only: the twisting part is removed.
+    let rolling_velocity = w - n * n.dot(w);
     let r = input.effective_radius;
     let kr = 2.25 * input.normal_secant_stiffness * coefficient * coefficient * r * r;
     // Keep the stored moment in the current tangent plane, with its length.
@@ -68,7 +74,7 @@ fn epsd_moment(spring: &mut Vec3, input: &RollingInput, coefficient: Real, visco
         let new_len2 = projected.length_squared();
         *spring = if new_len2 > 0.0 { projected * (old_len2 / new_len2).sqrt() } else { Vec3::ZERO };
     }
-    *spring -= kr * input.dt * input.rolling_velocity;
+    *spring -= kr * input.dt * rolling_velocity;
     let limit = coefficient * r * input.normal_force;
     let len2 = spring.length_squared();
     if len2 > limit * limit {
@@ -77,6 +83,6 @@ fn epsd_moment(spring: &mut Vec3, input: &RollingInput, coefficient: Real, visco
         *spring
     } else {
         let damping = viscous_ratio * 2.0 * (input.rolling_inertia * kr).sqrt();
-        *spring - damping * input.rolling_velocity
+        *spring - damping * rolling_velocity
     }
 }
