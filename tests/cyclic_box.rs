@@ -9,23 +9,24 @@
 //! its Fig 10 orders them so over the first 70 cycles. At this scale (260
 //! stones of one volume, 10 cycles) one specimen's settlement scatters
 //! about as much as the models differ, so the test runs six specimens
-//! (seeds 5 to 10) of every model and compares means. Runs of 2026-12-15 with this scenario (mm after 10 cycles;
-//! spheres / rolling resistance (type A, C_rr 0.5) / clumps / scanned),
-//! seeds 5 to 10: 8.5 / 2.9 / 7.2 / 2.9, 23.2 / 6.5 / 7.6 / 6.9,
-//! 13.4 / 3.8 / 6.6 / 7.1, 4.8 / 2.2 / 4.5 / 3.1, 21.7 / 4.6 / 9.1 / 3.5,
-//! 8.2 / 7.5 / 6.9 / 5.4; means 13.3 / 4.6 / 7.0 / 4.8. Spheres settle
-//! more than clumps on every specimen, clumps more than stones on four of
-//! six. Spheres with seed 004's rolling resistance (eq 4 as printed, type A)
-//! settle less than clumps here, about as much as the stones, against the
-//! seed. They did in beds deposited at the test's friction too
-//! (means 12.9 against 18.7 mm, below): on this box a torque of
-//! 0.5 R_eq F_n holds a sphere more than the 1.5-aspect clump's shape
-//! holds a clump. Weaker torques (C_rr 0.1 / 0.2 / 0.3, same seeds) gave
-//! means 7.2 / 6.6 / 7.0 mm: any type-A rolling resistance halves the
-//! spheres' settlement here and lands near the clumps. The test asserts spheres > clumps > stones on the means
-//! (and spheres > clumps on every specimen), rolling resistance well below
-//! spheres, and a falling rate on every model's mean curve; it prints the
-//! place of rolling resistance against clumps without asserting it.
+//! (seeds 5 to 10) of every model and compares means. Runs of 2026-12-15
+//! with this scenario (mm after 10 cycles; spheres / rolling resistance
+//! (type A, C_rr 0.5, eq 4 as printed) / clumps / scanned), seeds 5 to 10:
+//! 8.5 / 0.7 / 7.2 / 2.9, 23.2 / 2.5 / 7.6 / 6.9, 13.4 / 8.3 / 6.6 / 7.1,
+//! 4.8 / 10.0 / 4.5 / 3.1, 21.7 / 6.2 / 9.1 / 3.5, 8.2 / 9.0 / 6.9 / 5.4;
+//! means 13.3 / 6.1 / 7.0 / 4.8. Spheres settle more than clumps on every
+//! specimen, clumps more than stones on four of six. Spheres with seed
+//! 004's rolling resistance settle a little less than clumps here, against
+//! the seed. Variants of the rolling law and of the bed (docs/seeds.md
+//! §5.5: eq 4 without its twisting part, LIGGGHTS' cdt, C_rr 0.1 to 0.3, a
+//! STAR-CCM+-like moment limiter, 60 cycles, a bed twice as deep,
+//! compaction at 30 kPa) put them at or below the clumps, but one (limiter
+//! and 30 kPa), where the stones rose above the clumps too: any type-A
+//! rolling resistance halves the spheres' settlement on this box. The test asserts spheres >
+//! clumps > stones on the means (and spheres > clumps on every specimen),
+//! rolling resistance well below spheres, and a falling rate on every
+//! model's mean curve; it prints the place of rolling resistance against
+//! clumps without asserting it.
 //!
 //! Before the beds were prepared with a low sliding friction
 //! (`rig.preparation_friction`), the clumps' and stones' beds deposited far
