@@ -22,8 +22,9 @@
 //! STAR-CCM+-like moment limiter, 60 cycles, a bed twice as deep,
 //! compaction at 30 kPa) put them at or below the clumps, but one (limiter
 //! and 30 kPa), where the stones rose above the clumps too: any type-A
-//! rolling resistance halves the spheres' settlement on this box. The test asserts spheres >
-//! clumps > stones on the means (and spheres > clumps on every specimen),
+//! rolling resistance halves the spheres' settlement on this box. At seed
+//! scale (5 cycles) it lands below the clumps too. The test asserts
+//! spheres > clumps > stones on the means (and spheres > clumps on every specimen),
 //! rolling resistance well below spheres, and a falling rate on every
 //! model's mean curve; it prints the place of rolling resistance against
 //! clumps without asserting it.
@@ -36,7 +37,7 @@
 //! one specimen any order (earlier variants, 20 cycles, beds compacted at 5
 //! to 60 kPa, a 0.14 m sleeper, did not order them either). At seed scale
 //! (scenarios/seed004_shapes.toml, 5 cycles) spheres settled 15.2 mm and
-//! clumps 6.99 (docs/seeds.md §5.1).
+//! clumps 6.99, spheres with rolling resistance 3.07 (docs/seeds.md §5.1).
 
 use ballast::error::InputError;
 use ballast::run::{RunOptions, run};

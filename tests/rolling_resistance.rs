@@ -1,6 +1,6 @@
 //! Rolling resistance: a rolling and a twisting sphere decelerate as the
-//! constant-torque theory predicts, and a tetrahedral heap stands still under EPSD while type
-//! A chatters.
+//! constant-torque theory predicts, and a tetrahedral heap stands still
+//! under EPSD while type A chatters.
 
 mod common;
 
