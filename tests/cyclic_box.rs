@@ -18,11 +18,11 @@
 //! specimen, clumps more than stones on four of six. Spheres with seed
 //! 004's rolling resistance settle a little less than clumps here, against
 //! the seed. Variants of the rolling law and of the bed (docs/seeds.md
-//! §5.5: eq 4 without its twisting part, LIGGGHTS' cdt, C_rr 0.1 to 0.3, a
+//! §5.5: eq 4 without its twisting part, LIGGGHTS' cdt, C_rr 0.1 to 1.5, a
 //! STAR-CCM+-like moment limiter, 60 cycles, a bed twice as deep,
-//! compaction at 30 kPa) put them at or below the clumps, but one (limiter
-//! and 30 kPa), where the stones rose above the clumps too: any type-A
-//! rolling resistance halves the spheres' settlement on this box. At seed
+//! compaction at 30 kPa) put them below the clumps or within the clumps'
+//! specimen scatter (6.1 to 7.4 mm against 7.0): any type-A rolling
+//! resistance halves the spheres' settlement on this box. At seed
 //! scale (5 cycles) it lands below the clumps too. The test asserts
 //! spheres > clumps > stones on the means (and spheres > clumps on every specimen),
 //! rolling resistance well below spheres, and a falling rate on every
