@@ -128,7 +128,7 @@ fn settlement_grows_at_a_falling_rate_and_orders_spheres_clumps_stones() {
     }
     // Two at a time, each on one thread.
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<(usize, Vec<f64>)> = std::thread::scope(|scope| {
+    let mut results: Vec<(usize, Vec<f64>)> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..2)
             .map(|_| {
                 scope.spawn(|| {
@@ -155,7 +155,6 @@ fn settlement_grows_at_a_falling_rate_and_orders_spheres_clumps_stones() {
         workers.into_iter().flat_map(|w| w.join().unwrap()).collect()
     });
     // Each model's curves in seed order (jobs run seed by seed).
-    let mut results = results;
     results.sort_by_key(|(k, _)| *k);
     let mut by_model: Vec<Vec<(u64, Vec<f64>)>> = vec![Vec::new(); models.len()];
     for (k, curve) in results {
