@@ -205,6 +205,39 @@ fn resumes_from_the_prepared_specimen() {
     assert!(light < heavy, "a lighter load must settle less: {light} vs {heavy}");
 }
 
+/// Three sleepers under two rails (seed 004's track panel on the quick box,
+/// the load on the rails): 6 cm sleepers 3 cm apart, 2 cm steel rails.
+const RAILS: [&str; 5] = [
+    "rig.sleepers=3",
+    "rig.sleeper_gap=0.03",
+    "rig.sleeper_size=[0.06, 0.2, 0.06]",
+    "rig.rails={count=2, size=[0.28, 0.02, 0.02], spacing=0.12, material=\"steel\"}",
+    "rig.load.amplitude=2500",
+];
+
+/// Rails take the load to the sleepers through rapier contacts: at rest
+/// before cycling (no preload here) the sleepers' seats and any stones under
+/// the rails carry the rails' weight (statics, 2 %); the sleepers settle (on
+/// the mean: on this coarse bed one of three may heave a little); a
+/// run resumed from the prepared specimen continues bit for bit (rapier's
+/// contact state is in the checkpoint).
+#[test]
+fn rails_carry_their_weight_to_the_sleepers_and_resume_bit_for_bit() {
+    let overrides: Vec<&str> = RAILS.iter().copied().chain(["rig.cycles=3"]).collect();
+    let (first, out) = cycle("rails", &overrides, None);
+    let r = &first["results"];
+    let seats: Vec<f64> =
+        r["rail_load_per_sleeper_at_rest_kN"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let carried = 1e3 * (seats.iter().sum::<f64>() + number(r, "stone_support_of_rails_at_rest_kN"));
+    let weight = number(r, "rail_mass_kg") * 9.81;
+    println!("rails: weight {weight:.2} N, carried {carried:.2} N (seats {seats:?} kN)");
+    assert!((carried / weight - 1.0).abs() < 0.02, "the rails' weight {weight} N must be carried: {carried} N");
+    assert!(seats.iter().all(|&f| f >= 0.0), "seats push only: {seats:?}");
+    assert!(number(r, "permanent_settlement_mm") > 0.0, "the sleepers settle: {}", r["settlement_per_sleeper_mm"]);
+    let (again, _) = cycle("rails_again", &overrides, Some(&out.join("specimen.bin")));
+    assert_eq!(first["state_hash"], again["state_hash"], "a resumed run with rails continues bit for bit");
+}
+
 /// A checkpoint written while the bed is still deposited at the preparation
 /// friction resumes with that friction (the resumed scenario's laws are the
 /// test's) and continues bit for bit.
@@ -248,6 +281,34 @@ fn a_sleeper_wider_than_the_box_is_refused() {
     println!("{e}");
     assert_eq!(e.location, "rig.sleeper_size");
     assert_names(&e, &["3 sleepers", "0.34", "box length 0.28 m"]);
+}
+
+#[test]
+fn rails_that_cannot_lie_on_the_sleepers_are_refused() {
+    let rails = |table: &str| format!("rig.rails={{{table}, material=\"steel\"}}");
+    // One sleeper: a rail on it would tip over.
+    let e = load_error(&[&rails("count=2, size=[0.28, 0.02, 0.02], spacing=0.12")]);
+    println!("{e}");
+    assert_eq!(e.location, "rig.rails.count");
+    assert_names(&e, &["cyclic_box_quick.toml", "rig.sleepers is 1", "2 or more sleepers"]);
+    let three = ["rig.sleepers=3", "rig.sleeper_gap=0.03", "rig.sleeper_size=[0.06, 0.2, 0.06]"];
+    let with = |table: &str| -> Vec<String> { three.iter().map(|s| s.to_string()).chain([rails(table)]).collect() };
+    let refused = |table: &str| {
+        let overrides = with(table);
+        scenario::load(&scenario_path(), &overrides).expect_err("the rails must be refused")
+    };
+    let e = refused("count=2, size=[0.3, 0.02, 0.02], spacing=0.12");
+    println!("{e}");
+    assert_eq!(e.location, "rig.rails.size");
+    assert_names(&e, &["0.3 m long", "box length 0.28 m"]);
+    let e = refused("count=2, size=[0.1, 0.02, 0.02], spacing=0.12");
+    println!("{e}");
+    assert_eq!(e.location, "rig.rails.size");
+    assert_names(&e, &["do not reach the middle of the end sleepers", "0.18 m apart"]);
+    let e = refused("count=2, size=[0.28, 0.02, 0.02], spacing=0.25");
+    println!("{e}");
+    assert_eq!(e.location, "rig.rails.spacing");
+    assert_names(&e, &["is 0.25 m", "span 0.27 m", "sleeper length 0.2 m"]);
 }
 
 #[test]

@@ -12,10 +12,12 @@
 //!   not touch each other (walls and sleepers meet stones only), so a
 //!   sleeper as wide as the box does not rub its walls.
 //! - Several sleepers stand in a row along x with `sleeper_gap` between
-//!   them (seed 004's three sleepers). The load is the total on all sleepers
-//!   and each takes an equal share, as rail seats under a flexible rail; the
-//!   rails are not modelled as bodies (their weight belongs in the preload
-//!   or the sleeper density). Settlement is the mean of the sleepers'.
+//!   them (seed 004's three sleepers). Without rails the load is the total
+//!   on all sleepers and each takes an equal share, as rail seats under a
+//!   flexible rail (the rails' weight belongs in the preload). With
+//!   `[rig.rails]` the load goes on rails lying on the sleepers (`Rails`),
+//!   which share it by how well the ballast carries each sleeper.
+//!   Settlement is the mean of the sleepers'.
 //! - Settlement is the sleepers' downward displacement since cycling began,
 //!   positive down. The permanent settlement of a cycle is the settlement
 //!   at the cycle's last instant of minimum load (within 0.1 % of the load
@@ -26,6 +28,7 @@
 use super::PlotSpec;
 use super::parts::{box_walls, cuboid};
 use super::preparation::HeldLaws;
+use super::rails::{Rails, RailsSpec, SleeperRow};
 use crate::error::{InputError, InputResult};
 use crate::load::LoadFunction;
 use crate::math::{Pose, Real, Vec3};
@@ -36,6 +39,10 @@ use crate::world::World;
 use crate::world::structures::Motion;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+
+/// Height above the highest sleeper top from which the rails are let
+/// fall onto the sleepers, as a fraction of the sleeper height.
+const RAIL_DROP: Real = 0.01;
 
 /// `[rig] kind = "cyclic_box"`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -66,6 +73,9 @@ pub struct CyclicBoxSpec {
     /// Sleepers move in vertical translation only (false: free rigid bodies).
     #[serde(default = "yes")]
     pub vertical_only: bool,
+    /// Rails on the sleepers, which then take the load (seed 004); none by default.
+    #[serde(default)]
+    pub rails: Option<RailsSpec>,
     /// Static load on all sleepers together (rail and sleeper weights beyond
     /// the sleeper's own), N, held until rest before cycling (seed 003: 2200).
     #[serde(default)]
@@ -250,6 +260,9 @@ impl CyclicBoxSpec {
                 ),
             );
         }
+        if let Some(rails) = &self.rails {
+            rails.check(file, &self.sleeper_row())?;
+        }
         if !(self.preload >= 0.0 && self.preload.is_finite()) {
             return fail(
                 "preload",
@@ -317,12 +330,27 @@ impl CyclicBoxSpec {
         self.sleepers as Real * self.sleeper_size[0] + self.sleepers.saturating_sub(1) as Real * self.sleeper_gap
     }
 
+    /// The plan of the sleepers, for the rails.
+    fn sleeper_row(&self) -> SleeperRow {
+        SleeperRow {
+            box_length: self.length,
+            box_width: self.width,
+            sleepers: self.sleepers,
+            row_length: self.row_length(),
+            sleeper_size: self.sleeper_size,
+        }
+    }
+
     /// Checks that need the whole scenario: materials, contact laws, and fill
     /// regions inside the box.
     fn check_scenario(&self, loaded: &LoadedScenario) -> InputResult<()> {
         let s = &loaded.scenario;
         let names: Vec<&str> = s.materials.iter().map(|m| m.name.as_str()).collect();
-        for (key, name) in [("wall_material", &self.wall_material), ("sleeper_material", &self.sleeper_material)] {
+        let mut parts = vec![("wall_material", &self.wall_material), ("sleeper_material", &self.sleeper_material)];
+        if let Some(rails) = &self.rails {
+            parts.push(("rails.material", &rails.material));
+        }
+        for (key, name) in parts {
             if !names.contains(&name.as_str()) {
                 return Err(InputError::new(
                     &loaded.path,
@@ -459,6 +487,11 @@ pub struct CyclicBox {
     peak_kinetic: Real,
     /// Whether the preload phase ended at rest (false: at its longest hold).
     preload_at_rest: Option<bool>,
+    rails: Option<Rails>,
+    /// When cycling began (at rest under the preload): the rails' load on
+    /// each sleeper and the stones' support of the rails, N.
+    seat_loads_at_rest: Vec<Real>,
+    stone_support_at_rest: Real,
     /// Highest stone top when the sleepers were placed, m.
     pack_height: Real,
     /// Time cycling began, s.
@@ -550,6 +583,13 @@ impl CyclicBox {
             world.structures.list[k].enabled = false;
             Sleeper { structure: k, bottom: plate_bottom, x: 0.5 * l, y: 0.5 * w, z0: 0.0 }
         });
+        let rails = spec.rails.as_ref().map(|rails| {
+            let material = built.material(&rails.material).expect("checked material");
+            let structures: Vec<usize> = sleepers.iter().map(|s| s.structure).collect();
+            let above_plate = plate_bottom + 0.1 * l.min(w) + 0.1 * sz;
+            Rails::add(&mut built.world, rails, &spec.sleeper_row(), &structures, material, above_plate)
+        });
+        let world = &mut built.world;
         world.invalidate();
         Ok(CyclicBox {
             spec: spec.clone(),
@@ -563,6 +603,9 @@ impl CyclicBox {
             phase_start: 0.0,
             peak_kinetic: 0.0,
             preload_at_rest: None,
+            rails,
+            seat_loads_at_rest: Vec::new(),
+            stone_support_at_rest: 0.0,
             pack_height: 0.0,
             cycle_start: 0.0,
             load_now: 0.0,
@@ -703,11 +746,21 @@ impl CyclicBox {
         for sleeper in &self.sleepers {
             Self::lower_block(world, sleeper, half, !self.spec.vertical_only);
         }
+        if let Some(rails) = &self.rails {
+            let bottoms: Vec<Real> = self.sleepers.iter().map(|s| s.bottom).collect();
+            let height = self.spec.sleeper_size[2];
+            rails.place(world, &bottoms, height, RAIL_DROP * height);
+        }
     }
 
-    /// Applies `total` (N, downward) split equally over the sleepers.
+    /// Applies `total` (N, downward) to the rails, or split equally over the
+    /// sleepers where there are none.
     fn push(&mut self, world: &mut World, total: Real) {
         self.load_now = total;
+        if let Some(rails) = &self.rails {
+            rails.push(world, total);
+            return;
+        }
         let share = total / self.sleepers.len() as Real;
         for sleeper in &self.sleepers {
             world.structures.list[sleeper.structure].applied_force = Vec3::new(0.0, 0.0, -share);
@@ -720,7 +773,8 @@ impl CyclicBox {
             .sleepers
             .iter()
             .all(|s| world.structures.body(s.structure).linvel().length() < self.spec.rest_velocity);
-        quiet && still
+        let rails_still = self.rails.as_ref().is_none_or(|r| r.still(world, self.spec.rest_velocity));
+        quiet && still && rails_still
     }
 
     fn start_cycling(&mut self, world: &World, rested: bool) {
@@ -728,6 +782,10 @@ impl CyclicBox {
         self.phase_start = world.time;
         self.cycle_start = world.time;
         self.preload_at_rest = Some(rested);
+        if let Some(rails) = &self.rails {
+            self.seat_loads_at_rest = rails.seat_loads(world);
+            self.stone_support_at_rest = rails.stone_support(world);
+        }
         for k in 0..self.sleepers.len() {
             self.sleepers[k].z0 = self.sleeper_z(world, k);
         }
@@ -797,6 +855,9 @@ impl CyclicBox {
                 for sleeper in &self.sleepers {
                     touching &= world.structures.list[sleeper.structure].contact_force.z > 0.0;
                     Self::cap_speed(world, sleeper, self.spec.approach_speed);
+                }
+                if let Some(rails) = &self.rails {
+                    rails.cap_speed(world, self.spec.approach_speed);
                 }
                 // A sleeper with nothing under it would sink for ever (it does
                 // not meet the floor): move on, and the summary says the
@@ -903,6 +964,7 @@ impl CyclicBox {
 
     pub fn summary(&self, world: &World) -> serde_json::Value {
         let mm = |m: Real| 1e3 * m;
+        let kn = |forces: &[Real]| forces.iter().map(|f| 1e-3 * f).collect::<Vec<_>>();
         let permanent: Vec<Real> = self.records.iter().map(|r| mm(r.permanent)).collect();
         let peaks: Vec<Real> = self.records.iter().map(|r| mm(r.peak)).collect();
         let n = permanent.len();
@@ -935,6 +997,12 @@ impl CyclicBox {
             "phase_start_times_s": self.phase_times.iter().map(|(p, t)| (format!("{p:?}"), serde_json::json!(*t))).collect::<serde_json::Map<_, _>>(),
             "sleepers": self.sleepers.len(),
             "sleeper_mass_kg": sleeper_mass,
+            "rails": self.spec.rails.as_ref().map_or(0, |r| r.count),
+            "rail_mass_kg": self.rails.as_ref().map(|r| r.mass(world)),
+            "rail_load_per_sleeper_kN": self.rails.as_ref().map(|r| kn(&r.seat_loads(world))),
+            "stone_support_of_rails_kN": self.rails.as_ref().map(|r| 1e-3 * r.stone_support(world)),
+            "rail_load_per_sleeper_at_rest_kN": self.rails.as_ref().map(|_| kn(&self.seat_loads_at_rest)),
+            "stone_support_of_rails_at_rest_kN": self.rails.as_ref().map(|_| 1e-3 * self.stone_support_at_rest),
             "preload_N": self.spec.preload,
             "preload_at_rest": self.preload_at_rest,
             "cycles_completed": n,

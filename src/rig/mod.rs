@@ -10,6 +10,7 @@ pub mod direct_shear;
 pub mod parts;
 pub mod preparation;
 pub mod push_test;
+pub mod rails;
 pub mod repose;
 pub mod settle;
 

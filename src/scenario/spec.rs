@@ -281,5 +281,5 @@ pub enum RigSpec {
     /// Bulk density of stones deposited in a box (seed 000 calibration).
     BulkDensity(crate::rig::bulk_density::BulkDensitySpec),
     /// Cyclic sleeper box test (seeds 003, 004).
-    CyclicBox(crate::rig::cyclic_box::CyclicBoxSpec),
+    CyclicBox(Box<crate::rig::cyclic_box::CyclicBoxSpec>),
 }

@@ -2,7 +2,8 @@
 //! rapier integrates them (fixed, kinematic velocity-driven, or dynamic under
 //! gravity, stone contacts and driver loads, with joints if a rig adds them);
 //! their colliders carry the contact geometry but take part in no rapier
-//! contact (empty interaction groups), because every DEM contact is ours.
+//! contact (empty interaction groups), because every DEM contact is ours,
+//! unless a rig lets two structures meet through rapier (rails on sleepers).
 
 use crate::contact::surface::SurfaceGeometry;
 use crate::math::{Pose, Real, Vec3};
@@ -147,6 +148,36 @@ impl Structures {
     pub fn body_mut(&mut self, structure: usize) -> &mut RigidBody {
         let handle = self.list[structure].body;
         &mut self.physics.bodies[handle]
+    }
+
+    /// Lets the structure's colliders meet, in rapier's own (rigid) contact
+    /// solver, the colliders of structures whose groups pass `groups`' test.
+    pub fn meet_in_rapier(&mut self, structure: usize, groups: InteractionGroups, friction: Real) {
+        let s = &self.list[structure];
+        for surface in &self.surfaces[s.first_surface..s.first_surface + s.surface_count] {
+            let collider = &mut self.physics.colliders[surface.collider];
+            collider.set_collision_groups(groups);
+            collider.set_solver_groups(groups);
+            collider.set_friction(friction);
+            collider.set_restitution(0.0);
+        }
+    }
+
+    /// Force that rapier's contacts between two structures' colliders
+    /// exerted in the last step of `dt`, on `a`, N (zero where they do not touch).
+    pub fn rapier_contact_force(&self, a: usize, b: usize, dt: Real) -> Vec3 {
+        let (sa, sb) = (&self.list[a], &self.list[b]);
+        let mut impulse = Vec3::ZERO;
+        for ca in &self.surfaces[sa.first_surface..sa.first_surface + sa.surface_count] {
+            for cb in &self.surfaces[sb.first_surface..sb.first_surface + sb.surface_count] {
+                if let Some(pair) = self.physics.narrow_phase.contact_pair(ca.collider, cb.collider) {
+                    // The pair's impulse pushes its first collider's body away from the second.
+                    let sign = if pair.collider1 == ca.collider { -1.0 } else { 1.0 };
+                    impulse += sign * pair.total_impulse();
+                }
+            }
+        }
+        impulse / dt
     }
 
     /// Sets the velocity of a kinematic structure.
