@@ -77,7 +77,8 @@ pub struct CyclicBoxSpec {
     #[serde(default)]
     pub rails: Option<RailsSpec>,
     /// Static load on all sleepers together (rail and sleeper weights beyond
-    /// the sleeper's own), N, held until rest before cycling (seed 003: 2200).
+    /// the sleeper's own; on the rails where there are rails, which weigh
+    /// themselves), N, held until rest before cycling (seed 003: 2200).
     #[serde(default)]
     pub preload: Real,
     /// Time over which the preload rises from 0 while the sleepers are lowered, s.
