@@ -26,7 +26,7 @@
 //!   axle. A cycle is `LoadFunction::cycles_at`: one period, or one axle.
 
 use super::PlotSpec;
-use super::parts::{box_walls, cuboid};
+use super::parts::{box_walls, cap_downward_speed, cuboid};
 use super::preparation::HeldLaws;
 use super::rails::{Rails, RailsSpec, SleeperRow};
 use crate::error::{InputError, InputResult};
@@ -697,16 +697,6 @@ impl CyclicBox {
         world.invalidate();
     }
 
-    /// Caps a block's downward speed at `limit` (while it is being lowered).
-    fn cap_speed(world: &mut World, block: &Sleeper, limit: Real) {
-        let body = world.structures.body_mut(block.structure);
-        let mut v = body.linvel();
-        if v.z < -limit {
-            v.z = -limit;
-            body.set_linvel(v, true);
-        }
-    }
-
     /// Lowers the compaction plate onto the bed.
     fn lower_plate(&mut self, world: &mut World) {
         let Some(plate) = &self.plate else { return };
@@ -833,7 +823,7 @@ impl CyclicBox {
                 let ramp = (elapsed / self.spec.preload_ramp_time).min(1.0);
                 self.press_plate(world, ramp);
                 if ramp < 1.0 {
-                    Self::cap_speed(world, &plate, self.spec.compaction_max_velocity);
+                    cap_downward_speed(world, plate.structure, self.spec.compaction_max_velocity);
                 }
                 let still = world.structures.body(plate.structure).linvel().length() < self.spec.rest_velocity;
                 let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic.max(Real::MIN_POSITIVE);
@@ -855,7 +845,7 @@ impl CyclicBox {
                 let mut touching = true;
                 for sleeper in &self.sleepers {
                     touching &= world.structures.list[sleeper.structure].contact_force.z > 0.0;
-                    Self::cap_speed(world, sleeper, self.spec.approach_speed);
+                    cap_downward_speed(world, sleeper.structure, self.spec.approach_speed);
                 }
                 if let Some(rails) = &self.rails {
                     rails.cap_speed(world, self.spec.approach_speed);

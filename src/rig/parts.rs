@@ -36,6 +36,17 @@ pub fn cuboid(centre: Vec3, half: Vec3) -> (SharedShape, Pose) {
     (SharedShape::cuboid(half.x, half.y, half.z), Pose::from_translation(centre))
 }
 
+/// Caps a dynamic structure's downward speed at `limit`, m/s (while a rig
+/// lowers it onto the stones).
+pub fn cap_downward_speed(world: &mut World, structure: usize, limit: Real) {
+    let body = world.structures.body_mut(structure);
+    let mut v = body.linvel();
+    if v.z < -limit {
+        v.z = -limit;
+        body.set_linvel(v, true);
+    }
+}
+
 /// Sums over the contacts the stones press on a structure with (the servo's
 /// plant): normal stiffness, N/m (1.5 F / d for Hertz contacts, which is the
 /// tangent stiffness dF/dd), and normal damping, N s/m.

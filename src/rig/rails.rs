@@ -22,7 +22,7 @@ use rapier3d_f64::prelude::{Group, InteractionGroups, InteractionTestMode};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use super::parts::cuboid;
+use super::parts::{cap_downward_speed, cuboid};
 
 /// Sliding friction of a rail on a sleeper's seat (steel on a rail pad).
 const SEAT_FRICTION: Real = 0.5;
@@ -212,12 +212,7 @@ impl Rails {
     /// Caps the rails' downward speed at `limit` (while they are being lowered).
     pub fn cap_speed(&self, world: &mut World, limit: Real) {
         for &k in &self.structures {
-            let body = world.structures.body_mut(k);
-            let mut v = body.linvel();
-            if v.z < -limit {
-                v.z = -limit;
-                body.set_linvel(v, true);
-            }
+            cap_downward_speed(world, k, limit);
         }
     }
 
