@@ -38,7 +38,8 @@
 //! to 60 kPa, a 0.14 m sleeper, did not order them either). At seed scale
 //! (scenarios/seed004_shapes.toml, 5 cycles) spheres settled 15.2 mm and
 //! clumps 6.99, spheres with rolling resistance 3.07 (4.22 at C_rr 1.0;
-//! docs/seeds.md §5.1).
+//! docs/seeds.md §5.1); with the seed's rails as bodies on the sleepers,
+//! clumps 6.32 and rolling resistance 3.06.
 
 use ballast::error::InputError;
 use ballast::run::{RunOptions, run};
