@@ -9,25 +9,28 @@
 //! its Fig 10 orders them so over the first 70 cycles. At this scale (260
 //! stones of one volume, 10 cycles) one specimen's settlement scatters
 //! about as much as the models differ, so the test runs six specimens
-//! (seeds 5 to 10) of every model and compares means. Runs of 2026-12-15
-//! with this scenario (mm after 10 cycles; spheres / rolling resistance
-//! (type A, C_rr 0.5, eq 4 as printed) / clumps / scanned), seeds 5 to 10:
-//! 8.5 / 0.7 / 7.2 / 2.9, 23.2 / 2.5 / 7.6 / 6.9, 13.4 / 8.3 / 6.6 / 7.1,
-//! 4.8 / 10.0 / 4.5 / 3.1, 21.7 / 6.2 / 9.1 / 3.5, 8.2 / 9.0 / 6.9 / 5.4;
-//! means 13.3 / 6.1 / 7.0 / 4.8. Spheres settle more than clumps on every
-//! specimen, clumps more than stones on four of six. Spheres with seed
-//! 004's rolling resistance settle a little less than clumps here, against
-//! the seed. Variants of the rolling law and of the bed (docs/seeds.md
-//! §5.5: eq 4 without its twisting part, LIGGGHTS' cdt, C_rr 0.1 to 1.5, a
-//! STAR-CCM+-like moment limiter, 60 cycles, a bed twice as deep,
-//! compaction at 30 kPa) put them below the clumps or within the clumps'
-//! specimen scatter (6.1 to 7.4 mm against 7.0): any type-A rolling
-//! resistance halves the spheres' settlement on this box. At seed
-//! scale (5 cycles) it lands below the clumps too. The test asserts
-//! spheres > clumps > stones on the means (and spheres > clumps on every specimen),
-//! rolling resistance well below spheres, and a falling rate on every
-//! model's mean curve; it prints the place of rolling resistance against
-//! clumps without asserting it.
+//! (seeds 5 to 10) of every model and compares means. Runs with this
+//! scenario (mm after 10 cycles; spheres / rolling resistance (type A,
+//! C_rr 0.5, eq 4 as printed, on every contact of a sphere) / clumps /
+//! scanned), seeds 5 to 10: 8.5 / 6.7 / 7.2 / 2.9, 23.2 / 17.7 / 7.6 / 6.9,
+//! 13.4 / 10.0 / 6.6 / 7.1, 4.8 / 7.3 / 4.5 / 3.1, 21.7 / 8.3 / 9.1 / 3.5,
+//! 8.2 / 5.5 / 6.9 / 5.4; means 13.3 / 9.2 / 7.0 / 4.8, seed 004's order.
+//! Spheres settle more than clumps on every specimen, clumps more than
+//! stones on four of six, rolling resistance more than clumps on three of
+//! six (the mean's margin, 2.2 mm, is about 1.2 standard errors). The test
+//! asserts that order on the means (and spheres > clumps on every
+//! specimen) and a falling rate on every model's mean curve.
+//!
+//! Rolling resistance must act on the walls and the sleeper too, as seed
+//! 004's eq 3 sums it over all of a grain's contacts (its sleepers are DEM
+//! particles). On stone-stone contacts only it gave 6.1 mm (0.7 / 2.5 /
+//! 8.3 / 10.0 / 6.2 / 9.0), below the clumps, and no variant of the law or
+//! the bed lifted it above them (docs/seeds.md §5.5: eq 4 without its
+//! twisting part, LIGGGHTS' cdt, C_rr 0.1 to 1.5, a STAR-CCM+-like moment
+//! limiter, 60 cycles, a bed twice as deep, compaction at 30 kPa, rails).
+//! On the walls it keeps the spheres from rolling into place there while
+//! the bed is laid (it stays on through the preparation): the bed comes
+//! out looser (0.135 m against 0.132 m high on seed 5) and settles more.
 //!
 //! Before the beds were prepared with a low sliding friction
 //! (`rig.preparation_friction`), the clumps' and stones' beds deposited far
@@ -37,9 +40,10 @@
 //! one specimen any order (earlier variants, 20 cycles, beds compacted at 5
 //! to 60 kPa, a 0.14 m sleeper, did not order them either). At seed scale
 //! (scenarios/seed004_shapes.toml, 5 cycles) spheres settled 15.2 mm and
-//! clumps 6.99, spheres with rolling resistance 3.07 (4.22 at C_rr 1.0;
-//! docs/seeds.md §5.1); with the seed's rails as bodies on the sleepers,
-//! clumps 6.32 and rolling resistance 3.06.
+//! clumps 6.99, spheres with rolling resistance on stone-stone contacts
+//! only 3.07 (4.22 at C_rr 1.0; docs/seeds.md §5.1); with the seed's rails
+//! as bodies on the sleepers, clumps 6.32 and rolling resistance 3.06.
+//! Rolling resistance on every contact has not been run at seed scale.
 
 use ballast::error::InputError;
 use ballast::run::{RunOptions, run};
@@ -56,7 +60,17 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-const ROLLING: [&str; 2] = ["interaction.0.rolling=constant", "interaction.0.rolling_friction=0.5"];
+/// Seed 004's model 2: its eq 3 sums the rolling torque over every contact
+/// of a grain, so the spheres resist rolling on each other, on the walls
+/// and on the sleeper (a DEM particle in the seed) alike.
+const ROLLING: [&str; 6] = [
+    "interaction.0.rolling=constant",
+    "interaction.0.rolling_friction=0.5",
+    "interaction.1.rolling=constant",
+    "interaction.1.rolling_friction=0.5",
+    "interaction.2.rolling=constant",
+    "interaction.2.rolling_friction=0.5",
+];
 const CLUMPS: [&str; 1] = ["fill.0.shapes={clump=1}"];
 const SCANNED: [&str; 1] = ["fill.0.shapes={stone_004=1,stone_012=1,stone_014=1,stone_020=1}"];
 
@@ -117,7 +131,7 @@ fn mean_curve(curves: &[Vec<f64>]) -> Vec<f64> {
 }
 
 #[test]
-fn settlement_grows_at_a_falling_rate_and_orders_spheres_clumps_stones() {
+fn settlement_grows_at_a_falling_rate_and_orders_the_shape_models() {
     let models: [(&str, &[&str]); 4] =
         [("spheres", &[]), ("rolling", &ROLLING), ("clumps", &CLUMPS), ("scanned", &SCANNED)];
     let mut jobs: Vec<(usize, u64, Vec<String>)> = Vec::new();
@@ -173,17 +187,17 @@ fn settlement_grows_at_a_falling_rate_and_orders_spheres_clumps_stones() {
     println!(
         "mean settlement after 10 cycles, specimens {SEEDS:?}: spheres {spheres:.2} mm, spheres + rolling \
          resistance {rolling:.2}, clumps {clumps:.2}, scanned stones {scanned:.2} (seed 004: 108 > 58 > 27 > 14 mm, \
-         at 20, 310, 74 and 122 cycles); rolling resistance {} clumps",
-        if rolling > clumps { "above" } else { "below" }
+         at 20, 310, 74 and 122 cycles)"
     );
     for ((seed, sphere), (_, clump)) in by_model[0].iter().zip(&by_model[2]) {
         assert!(sphere[9] > clump[9], "seed {seed}: spheres must settle more than clumps: {sphere:?} vs {clump:?}");
     }
-    // Measured: clumps 0.53 of the spheres' mean, stones 0.69 of the clumps',
-    // rolling resistance 0.34 of the spheres'.
+    // Measured: rolling resistance 0.69 of the spheres' mean and 1.32 of the
+    // clumps', clumps 0.53 of the spheres', stones 0.69 of the clumps'.
+    assert!(rolling < 0.85 * spheres, "rolling resistance must cut the spheres' settlement: {rolling} vs {spheres}");
+    assert!(rolling > 1.15 * clumps, "spheres with rolling resistance must settle more than clumps: {rolling} vs {clumps}");
     assert!(clumps < 0.75 * spheres, "clumps must settle well below spheres: {clumps} vs {spheres}");
     assert!(scanned < 0.9 * clumps, "scanned stones must settle below clumps: {scanned} vs {clumps}");
-    assert!(rolling < 0.75 * spheres, "rolling resistance must cut the mean settlement: {rolling} vs {spheres}");
 }
 
 /// The prepared specimen (written when cycling starts) continues bit for bit,
