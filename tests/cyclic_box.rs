@@ -195,7 +195,10 @@ fn settlement_grows_at_a_falling_rate_and_orders_the_shape_models() {
     // Measured: rolling resistance 0.69 of the spheres' mean and 1.32 of the
     // clumps', clumps 0.53 of the spheres', stones 0.69 of the clumps'.
     assert!(rolling < 0.85 * spheres, "rolling resistance must cut the spheres' settlement: {rolling} vs {spheres}");
-    assert!(rolling > 1.15 * clumps, "spheres with rolling resistance must settle more than clumps: {rolling} vs {clumps}");
+    assert!(
+        rolling > 1.15 * clumps,
+        "spheres with rolling resistance must settle more than clumps: {rolling} vs {clumps}"
+    );
     assert!(clumps < 0.75 * spheres, "clumps must settle well below spheres: {clumps} vs {spheres}");
     assert!(scanned < 0.9 * clumps, "scanned stones must settle below clumps: {scanned} vs {clumps}");
 }
