@@ -309,11 +309,11 @@ fn rails_that_cannot_lie_on_the_sleepers_are_refused() {
     println!("{e}");
     assert_eq!(e.location, "rig.rails.count");
     assert_names(&e, &["cyclic_box_quick.toml", "rig.sleepers is 1", "2 or more sleepers"]);
-    let three = ["rig.sleepers=3", "rig.sleeper_gap=0.03", "rig.sleeper_size=[0.06, 0.2, 0.06]"];
-    let with = |table: &str| -> Vec<String> { three.iter().map(|s| s.to_string()).chain([rails(table)]).collect() };
+    // The three sleepers of `RAILS`, with the rails given.
     let refused = |table: &str| {
-        let overrides = with(table);
-        scenario::load(&scenario_path(), &overrides).expect_err("the rails must be refused")
+        let rails = rails(table);
+        let overrides: Vec<&str> = RAILS[..3].iter().copied().chain([rails.as_str()]).collect();
+        load_error(&overrides)
     };
     let e = refused("count=2, size=[0.3, 0.02, 0.02], spacing=0.12");
     println!("{e}");
