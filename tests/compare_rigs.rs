@@ -67,7 +67,9 @@ fn direct_shear_phases_say_how_much_and_which_way() {
     );
     let curve = &comparison.curves[0];
     assert!((curve.peak.error.percent.unwrap() + 18.0).abs() < 1e-9);
-    assert_eq!(curve.peak.measured.at, 5.0);
+    // The peak is a parabola fitted over a window (6 % of the span either
+    // side) of this skewed curve, so it lies within a sample spacing of 5 mm.
+    assert!((curve.peak.measured.at - 5.0).abs() < 0.25, "{:?}", curve.peak);
     assert!((curve.normal_stress.unwrap().measured - 100.0).abs() < 1e-12);
     assert_eq!(curve.coverage.fraction, 1.0);
     let dilation_fit = &curve.channels[0];
@@ -123,14 +125,18 @@ fn mohr_coulomb_errors_from_runs_read_as_files() {
 
     let comparison = compare(RigKind::DirectShear, &simulated, &measured).unwrap();
     let mc = comparison.mohr_coulomb.as_ref().unwrap();
-    assert!((mc.measured.friction_angle_deg - 40.0).abs() < 1e-9, "{mc:?}");
-    assert!((mc.measured.cohesion_kpa - 10.0).abs() < 1e-9, "{mc:?}");
-    assert!((mc.friction_angle_error_deg + 5.0).abs() < 1e-9, "{mc:?}");
-    assert!((mc.cohesion_error_kpa + 5.0).abs() < 1e-9, "{mc:?}");
+    // Peaks are parabolas fitted over a window of the skewed curve: 0.05 %
+    // below the true peak here (measured), the same fraction at every
+    // stress, so the angles come within 0.05 deg and the cohesions within
+    // 0.05 kPa of the exact lines.
+    assert!((mc.measured.friction_angle_deg - 40.0).abs() < 0.05, "{mc:?}");
+    assert!((mc.measured.cohesion_kpa - 10.0).abs() < 0.05, "{mc:?}");
+    assert!((mc.friction_angle_error_deg + 5.0).abs() < 0.05, "{mc:?}");
+    assert!((mc.cohesion_error_kpa + 5.0).abs() < 0.05, "{mc:?}");
     assert_eq!(mc.simulated.points, 3);
     let text = comparison.to_text();
-    assert!(text.contains("friction angle 35.00 deg vs 40.00 measured (-5.00 deg)"), "{text}");
-    assert!(text.contains("cohesion 5.00 kPa vs 10.00 measured (-5.00 kPa)"), "{text}");
+    assert!(text.contains("friction angle 34.98 deg vs 39.98 measured (-5.00 deg)"), "{text}");
+    assert!(text.contains("cohesion 5.00 kPa vs 9.99 measured (-5.00 kPa)"), "{text}");
 
     // Two runs of three: the third curve is listed, the line has two points.
     let partial = compare(RigKind::DirectShear, &simulated[..2], &measured).unwrap();

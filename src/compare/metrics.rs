@@ -4,6 +4,7 @@
 //! model is high.
 
 use super::align::{interpolate, window};
+use super::smoothing;
 use crate::math::Real;
 use serde::Serialize;
 
@@ -79,21 +80,32 @@ pub fn mean(values: &[Real]) -> Real {
 /// whatever the box size, where a fixed displacement (1 mm) would not.
 pub const STIFFNESS_FRACTION: Real = 0.3;
 
-/// Initial stiffness: the secant from the first sample to where the curve
-/// first reaches [`STIFFNESS_FRACTION`] of its rise to the peak (linearly
-/// interpolated). None when the curve does not rise.
-pub fn initial_stiffness(x: &[Real], y: &[Real]) -> Option<Real> {
-    let top = peak(x, y)?;
-    let (x0, y0) = (x[0], y[0]);
-    let level = y0 + STIFFNESS_FRACTION * (top.value - y0);
-    if level <= y0 {
+/// Half-width of the smoothing that finds the peak and the stiffness
+/// window, as a fraction of the curve's span: wide enough to average a few
+/// samples on a lab's thinned record, narrow enough to keep a shear peak.
+pub const PEAK_HALF_WIDTH: Real = 0.06;
+
+/// Where the initial-stiffness window of a curve ends: where the smoothed
+/// curve first reaches [`STIFFNESS_FRACTION`] of its rise from the start to
+/// its smoothed peak. None when it does not rise.
+pub fn stiffness_window_end(x: &[Real], y: &[Real]) -> Option<Real> {
+    let half_width = PEAK_HALF_WIDTH * (x.last()? - x.first()?);
+    let s = smoothing::smoothed(x, y, half_width)?;
+    let top = s.iter().copied().fold(Real::NEG_INFINITY, Real::max);
+    let level = s[0] + STIFFNESS_FRACTION * (top - s[0]);
+    if level <= s[0] {
         return None;
     }
-    // y[0] < level, so the first sample at or above it has one before it.
-    let k = y.iter().position(|&v| v >= level)?;
-    let t = (level - y[k - 1]) / (y[k] - y[k - 1]);
-    let crossing = x[k - 1] + t * (x[k] - x[k - 1]);
-    (crossing > x0).then(|| (level - y0) / (crossing - x0))
+    let k = s.iter().position(|&v| v >= level)?;
+    Some(x[k])
+}
+
+/// Initial stiffness: the least-squares slope of the samples from the start
+/// to [`stiffness_window_end`] (at least [`smoothing::MIN_SLOPE_SAMPLES`]),
+/// so no single sample decides it. None when the curve does not rise.
+pub fn initial_stiffness(x: &[Real], y: &[Real]) -> Option<Real> {
+    let end = stiffness_window_end(x, y)?;
+    smoothing::window_slope(x, y, x[0], end, smoothing::MIN_SLOPE_SAMPLES)
 }
 
 /// Trapezoid area under `y(x)` from `from` to `to`, interpolating the ends;

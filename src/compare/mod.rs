@@ -12,6 +12,7 @@ pub mod metrics;
 pub mod phases;
 pub mod report;
 pub mod rig;
+pub mod smoothing;
 
 pub use curve::{Curve, CurveKey};
 pub use measured::{Conversion, MeasuredData};
@@ -20,10 +21,10 @@ pub use rig::RigKind;
 
 use crate::math::Real;
 use crate::output::{Channel, unit_factor};
-use align::{align, interpolate, window};
+use align::{align, interpolate};
 use anyhow::{Context, bail};
 use measured::{same_key, validate_curve};
-use metrics::{Difference, lrf35, mean_error, mohr_coulomb, nrmse, peak, rmse};
+use metrics::{Difference, lrf35, mean_error, mohr_coulomb, nrmse, rmse};
 use phases::{Pair, phases, sentence};
 use report::{ChannelFit, MohrCoulombComparison, PeakComparison};
 
@@ -124,12 +125,11 @@ fn compare_curve(rig: RigKind, simulated: &Curve, measured: &Curve) -> anyhow::R
         nrmse: Some(main_nrmse),
         mean_error: mean_error(&aligned.simulated, &aligned.measured),
     };
-    let (from, to) = aligned.coverage.overlap();
-    let own_peak = |main: &rig::MainCurve| {
-        let (x, y) = window(&main.x, &main.y, from, to);
-        peak(x, y).expect("the overlap holds measured samples")
-    };
-    let (simulated_peak, measured_peak) = (own_peak(&simulated_main), own_peak(&measured_main));
+    // Both peaks on the measured abscissae, of the smoothed curves (as the
+    // phases take them), so a noisy sample does not make the peak.
+    let half_width = metrics::PEAK_HALF_WIDTH * (aligned.x[aligned.x.len() - 1] - aligned.x[0]);
+    let own_peak = |y: &[Real]| smoothing::smoothed_peak(&aligned.x, y, half_width).expect("two aligned samples");
+    let (simulated_peak, measured_peak) = (own_peak(&aligned.simulated), own_peak(&aligned.measured));
     let peak = PeakComparison {
         simulated: simulated_peak,
         measured: measured_peak,
@@ -157,14 +157,7 @@ fn compare_curve(rig: RigKind, simulated: &Curve, measured: &Curve) -> anyhow::R
     } else {
         Vec::new()
     };
-    let phases = phases(&Pair {
-        rig,
-        simulated,
-        measured,
-        simulated_main: &simulated_main,
-        measured_main: &measured_main,
-        aligned: &aligned,
-    });
+    let phases = phases(&Pair { rig, simulated, measured, aligned: &aligned });
     let label = measured.label();
     Ok(CurveComparison {
         summary: sentence(&label, &phases),

@@ -2,27 +2,35 @@
 //! different physics govern, with the signed error of each, in numbers and
 //! in words ("peak shear stress 18 % low").
 //!
-//! Phases, all taken over the range both curves cover:
-//! - direct shear: pre-peak stiffness (secant to 30 % of the rise to the
-//!   peak, see [`initial_stiffness`]), peak shear stress, post-peak shear
-//!   stress (the mean over the last fifth of the range, when that lies past
-//!   the measured peak: the residual), dilation (net vertical displacement,
-//!   relative to the measured vertical displacement range, since the net
-//!   value of a contract-then-dilate curve can be near zero);
+//! Every phase is a fit over a window ([`super::smoothing`]), and both
+//! curves are measured on the measured abscissae (the simulation
+//! interpolated there) with windows the measured curve sets, so a noisy
+//! sample cannot decide a phase and the two sides share any bias of the
+//! windows. Phases, all within the range both curves cover:
+//! - direct shear: pre-peak stiffness (the least-squares slope from the
+//!   start to where the smoothed measured curve reaches 30 % of its rise to
+//!   its peak), peak shear stress (the peak of the smoothed curve), post-peak
+//!   shear stress (the mean over the last fifth of the range, when that
+//!   lies past the measured peak: the residual), dilation (net vertical
+//!   displacement between the smoothed ends, relative to the smoothed
+//!   measured range, since the net value of a contract-then-dilate curve
+//!   can be near zero);
 //! - push test: initial stiffness (as above), mean force up to 1 mm, mean
 //!   force from 1 to 3.5 mm (the two parts of LRF3.5, kept apart to tell
 //!   early contact stiffness from shoulder and crib resistance);
 //! - cyclic box: permanent settlement by cycle 10 (the rapid compaction
-//!   stage), and the long-term rate: the slope of permanent settlement
-//!   against log10(cycle) over the later half of the cycles. Box-test
-//!   settlement grows about linearly in log N once compaction is done, so
-//!   mm per decade stays steady where mm per cycle keeps falling with N, and
-//!   the later half keeps the fit clear of the first cycles.
+//!   stage; the smoothed value there), and the long-term rate: the slope of
+//!   permanent settlement against log10(cycle) over the later half of the
+//!   cycles. Box-test settlement grows about linearly in log N once
+//!   compaction is done, so mm per decade stays steady where mm per cycle
+//!   keeps falling with N, and the later half keeps the fit clear of the
+//!   first cycles.
 
-use super::align::{Aligned, interpolate, window};
+use super::align::{Aligned, interpolate};
 use super::curve::Curve;
-use super::metrics::{Difference, area, initial_stiffness, mean, peak, range, slope};
-use super::rig::{MainCurve, RigKind, vertical_displacement};
+use super::metrics::{Difference, PEAK_HALF_WIDTH, area, range, slope, stiffness_window_end};
+use super::rig::{RigKind, vertical_displacement};
+use super::smoothing::{MIN_SLOPE_SAMPLES, local_linear, smoothed, smoothed_peak, window_mean, window_slope};
 use crate::math::Real;
 use serde::Serialize;
 
@@ -52,24 +60,140 @@ impl PhaseError {
     }
 }
 
+/// A phase's value on one curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseValue {
+    pub phase: String,
+    pub unit: &'static str,
+    pub value: Real,
+}
+
+/// The windows of a rig's phases, set by the measured curve on its own
+/// abscissae (within the overlap) and applied alike to every curve resampled
+/// there: which phases exist, and where each one's window lies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseWindows {
+    rig: RigKind,
+    from: Real,
+    to: Real,
+    /// End of the initial-stiffness window.
+    stiffness_end: Option<Real>,
+    /// Start of the post-peak window, where the measured peak comes before it.
+    post_peak_from: Option<Real>,
+    /// Range of the smoothed measured vertical displacement (the dilation's scale).
+    dilation_scale: Option<Real>,
+}
+
+impl PhaseWindows {
+    /// The windows the measured main curve `y` (and vertical displacement
+    /// `v`, direct shear) at abscissae `x` set.
+    pub fn of(rig: RigKind, x: &[Real], y: &[Real], v: Option<&[Real]>) -> PhaseWindows {
+        let (from, to) = (x.first().copied().unwrap_or(0.0), x.last().copied().unwrap_or(0.0));
+        let half_width = PEAK_HALF_WIDTH * (to - from);
+        let tail_from = to - RESIDUAL_FRACTION * (to - from);
+        let post_peak_from = (rig == RigKind::DirectShear)
+            .then(|| smoothed_peak(x, y, half_width).filter(|p| p.at < tail_from).map(|_| tail_from))
+            .flatten();
+        let dilation_scale =
+            v.filter(|_| rig == RigKind::DirectShear).and_then(|v| smoothed(x, v, half_width)).map(|s| range(&s));
+        let stiffness_end = (rig != RigKind::CyclicBox).then(|| stiffness_window_end(x, y)).flatten();
+        PhaseWindows { rig, from, to, stiffness_end, post_peak_from, dilation_scale }
+    }
+
+    /// The phase values of the curve `y` (and `v`) at the abscissae the
+    /// windows were set on.
+    pub fn values(&self, x: &[Real], y: &[Real], v: Option<&[Real]>) -> Vec<PhaseValue> {
+        let mut out = Vec::new();
+        let mut push = |phase: String, unit: &'static str, value: Option<Real>| {
+            if let Some(value) = value.filter(|v| v.is_finite()) {
+                out.push(PhaseValue { phase, unit, value });
+            }
+        };
+        let stiffness = |end: Real| window_slope(x, y, self.from, end, MIN_SLOPE_SAMPLES);
+        let half_width = PEAK_HALF_WIDTH * (self.to - self.from);
+        match self.rig {
+            RigKind::DirectShear => {
+                push("pre-peak stiffness".into(), "kPa/mm", self.stiffness_end.and_then(stiffness));
+                push("peak shear stress".into(), "kPa", smoothed_peak(x, y, half_width).map(|p| p.value));
+                if let Some(tail) = self.post_peak_from {
+                    push("post-peak shear stress".into(), "kPa", window_mean(x, y, tail, self.to));
+                }
+                if let (Some(v), Some(_)) = (v, self.dilation_scale) {
+                    let net = local_linear(x, v, self.to, half_width)
+                        .zip(local_linear(x, v, self.from, half_width))
+                        .map(|(end, start)| end - start);
+                    push("dilation".into(), "mm", net);
+                }
+            }
+            RigKind::PushTest => {
+                push("initial stiffness".into(), "kN/mm", self.stiffness_end.and_then(stiffness));
+                let start = self.from.max(0.0);
+                for (phase, a, b) in [("force up to 1 mm", start, 1.0), ("force from 1 to 3.5 mm", 1.0, 3.5)] {
+                    if a < b && b <= self.to {
+                        push(phase.into(), "kN", area(x, y, a, b).map(|area| area / (b - a)));
+                    }
+                }
+            }
+            RigKind::CyclicBox => {
+                if let Some(&at) = x.iter().rev().find(|&&c| c <= FIRST_CYCLES) {
+                    // Two cycles either side: the compaction curve bends too
+                    // sharply there for a window on the span's scale.
+                    let half_width = 0.2 * FIRST_CYCLES;
+                    push(format!("settlement by cycle {at}"), "mm", local_linear(x, y, at, half_width));
+                }
+                let later: Vec<usize> = (0..x.len()).filter(|&k| x[k] >= (0.5 * self.to).max(1.0)).collect();
+                if later.len() >= 3 {
+                    let log_n: Vec<Real> = later.iter().map(|&k| x[k].log10()).collect();
+                    let values: Vec<Real> = later.iter().map(|&k| y[k]).collect();
+                    push("long-term settlement rate".into(), "mm/decade", slope(&log_n, &values));
+                }
+            }
+        }
+        out
+    }
+
+    /// What a phase's error is relative to: the measured value's magnitude,
+    /// or for the dilation the measured vertical displacement's range.
+    fn scale(&self, phase: &str, measured: Real) -> Real {
+        match (phase, self.dilation_scale) {
+            ("dilation", Some(scale)) => scale,
+            _ => measured.abs(),
+        }
+    }
+}
+
 /// The two curves of one comparison, as the phases need them.
 pub(super) struct Pair<'a> {
     pub rig: RigKind,
     pub simulated: &'a Curve,
     pub measured: &'a Curve,
-    pub simulated_main: &'a MainCurve,
-    pub measured_main: &'a MainCurve,
     pub aligned: &'a Aligned,
+}
+
+/// The vertical displacement of `curve` at the aligned abscissae, where it has one.
+fn vertical_at(pair: &Pair, curve: &Curve) -> Option<Vec<Real>> {
+    let x = curve.values(&pair.rig.independent())?;
+    let v = curve.values(&vertical_displacement())?;
+    pair.aligned.x.iter().map(|&at| interpolate(x, v, at)).collect()
 }
 
 /// The phase errors of `pair`'s rig; a phase the curves do not reach (a
 /// push that stops before 3.5 mm) is left out.
 pub(super) fn phases(pair: &Pair) -> Vec<PhaseError> {
-    match pair.rig {
-        RigKind::DirectShear => direct_shear(pair),
-        RigKind::PushTest => push_test(pair),
-        RigKind::CyclicBox => cyclic_box(pair),
-    }
+    let aligned = pair.aligned;
+    let (vs, vm) = (vertical_at(pair, pair.simulated), vertical_at(pair, pair.measured));
+    let (vs, vm) = if vs.is_some() && vm.is_some() { (vs, vm) } else { (None, None) };
+    let windows = PhaseWindows::of(pair.rig, &aligned.x, &aligned.measured, vm.as_deref());
+    let simulated = windows.values(&aligned.x, &aligned.simulated, vs.as_deref());
+    let measured = windows.values(&aligned.x, &aligned.measured, vm.as_deref());
+    simulated
+        .into_iter()
+        .filter_map(|s| {
+            let m = measured.iter().find(|m| m.phase == s.phase)?;
+            let error = Difference::new(s.value, m.value, windows.scale(&s.phase, m.value));
+            Some(PhaseError::new(s.phase, s.unit, error))
+        })
+        .collect()
 }
 
 /// The phases of one curve as a sentence: "at 100 kPa: peak shear stress
@@ -89,99 +213,4 @@ pub fn words(phase: &str, unit: &str, error: &Difference) -> String {
         None if error.difference == 0.0 => format!("{phase} exact"),
         None => format!("{phase} {:.3} {unit} {}", error.difference.abs(), side(error.difference)),
     }
-}
-
-/// Each side's own main-curve samples within the overlap.
-fn own_windows<'a>(pair: &'a Pair) -> [(&'a [Real], &'a [Real]); 2] {
-    let (from, to) = pair.aligned.coverage.overlap();
-    [pair.simulated_main, pair.measured_main].map(|main| window(&main.x, &main.y, from, to))
-}
-
-fn stiffness(pair: &Pair, unit: &str, phase: &str) -> Option<PhaseError> {
-    let [(sx, sy), (mx, my)] = own_windows(pair);
-    let error = Difference::relative(initial_stiffness(sx, sy)?, initial_stiffness(mx, my)?);
-    Some(PhaseError::new(phase, unit, error))
-}
-
-fn direct_shear(pair: &Pair) -> Vec<PhaseError> {
-    let [(sx, sy), (mx, my)] = own_windows(pair);
-    let mut phases: Vec<PhaseError> = stiffness(pair, "kPa/mm", "pre-peak stiffness").into_iter().collect();
-    let (Some(simulated_peak), Some(measured_peak)) = (peak(sx, sy), peak(mx, my)) else {
-        return phases;
-    };
-    phases.push(PhaseError::new(
-        "peak shear stress",
-        "kPa",
-        Difference::relative(simulated_peak.value, measured_peak.value),
-    ));
-    let aligned = pair.aligned;
-    let (from, to) = aligned.coverage.overlap();
-    let tail_from = to - RESIDUAL_FRACTION * (to - from);
-    if measured_peak.at < tail_from {
-        let tail: Vec<usize> = (0..aligned.x.len()).filter(|&k| aligned.x[k] >= tail_from).collect();
-        let pick = |values: &[Real]| mean(&tail.iter().map(|&k| values[k]).collect::<Vec<_>>());
-        phases.push(PhaseError::new(
-            "post-peak shear stress",
-            "kPa",
-            Difference::relative(pick(&aligned.simulated), pick(&aligned.measured)),
-        ));
-    }
-    phases.extend(dilation(pair));
-    phases
-}
-
-fn dilation(pair: &Pair) -> Option<PhaseError> {
-    let (from, to) = pair.aligned.coverage.overlap();
-    let channel = vertical_displacement();
-    let independent = pair.rig.independent();
-    let net = |curve: &Curve| -> Option<Real> {
-        let x = curve.values(&independent)?;
-        let v = curve.values(&channel)?;
-        Some(interpolate(x, v, to)? - interpolate(x, v, from)?)
-    };
-    let simulated = net(pair.simulated)?;
-    let measured = net(pair.measured)?;
-    let x = pair.measured.values(&independent)?;
-    let v = pair.measured.values(&channel)?;
-    let scale = range(window(x, v, from, to).1);
-    Some(PhaseError::new("dilation", "mm", Difference::new(simulated, measured, scale)))
-}
-
-fn push_test(pair: &Pair) -> Vec<PhaseError> {
-    let mut phases: Vec<PhaseError> = stiffness(pair, "kN/mm", "initial stiffness").into_iter().collect();
-    let (from, to) = pair.aligned.coverage.overlap();
-    let start = from.max(0.0);
-    let mean_force =
-        |main: &MainCurve, a: Real, b: Real| -> Option<Real> { Some(area(&main.x, &main.y, a, b)? / (b - a)) };
-    for (phase, a, b) in [("force up to 1 mm", start, 1.0), ("force from 1 to 3.5 mm", 1.0, 3.5)] {
-        if a >= b || b > to {
-            continue;
-        }
-        if let (Some(s), Some(m)) = (mean_force(pair.simulated_main, a, b), mean_force(pair.measured_main, a, b)) {
-            phases.push(PhaseError::new(phase, "kN", Difference::relative(s, m)));
-        }
-    }
-    phases
-}
-
-fn cyclic_box(pair: &Pair) -> Vec<PhaseError> {
-    let aligned = pair.aligned;
-    let mut phases = Vec::new();
-    if let Some(k) = (0..aligned.x.len()).rev().find(|&k| aligned.x[k] <= FIRST_CYCLES) {
-        phases.push(PhaseError::new(
-            format!("settlement by cycle {}", aligned.x[k]),
-            "mm",
-            Difference::relative(aligned.simulated[k], aligned.measured[k]),
-        ));
-    }
-    let last = aligned.x[aligned.x.len() - 1];
-    let later: Vec<usize> = (0..aligned.x.len()).filter(|&k| aligned.x[k] >= (0.5 * last).max(1.0)).collect();
-    if later.len() >= 3 {
-        let log_n: Vec<Real> = later.iter().map(|&k| aligned.x[k].log10()).collect();
-        let rate = |values: &[Real]| slope(&log_n, &later.iter().map(|&k| values[k]).collect::<Vec<_>>());
-        if let (Some(s), Some(m)) = (rate(&aligned.simulated), rate(&aligned.measured)) {
-            phases.push(PhaseError::new("long-term settlement rate", "mm/decade", Difference::relative(s, m)));
-        }
-    }
-    phases
 }
