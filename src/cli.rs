@@ -28,12 +28,14 @@ pub fn compare(
     overrides: &[String],
     curve_column: Option<&str>,
     out: Option<PathBuf>,
+    cache: &Path,
 ) -> anyhow::Result<String> {
     let loaded = scenario::load(scenario_path, overrides)?;
     let rig = rig_kind(&loaded)?;
     let measured = MeasuredData::read(measured_path, rig, curve_column)?;
     let out = out_dir(&loaded, measured_path, out);
-    let evaluator = Evaluator::new(scenario_path, overrides.to_vec(), measured, &out.join("runs"))?;
+    let evaluator = Evaluator::new(scenario_path, overrides.to_vec(), measured, cache)?;
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let model = evaluator.evaluate("model", &[], None)?;
     std::fs::write(out.join("comparison.json"), serde_json::to_string_pretty(&model.comparison)?)?;
     let entries = history::append(
@@ -60,6 +62,8 @@ pub struct DiagnoseRequest {
     pub apply: bool,
     pub apply_to: Option<PathBuf>,
     pub out: Option<PathBuf>,
+    /// The run cache folder.
+    pub cache: PathBuf,
 }
 
 pub fn diagnose(request: &DiagnoseRequest) -> anyhow::Result<String> {
@@ -67,7 +71,8 @@ pub fn diagnose(request: &DiagnoseRequest) -> anyhow::Result<String> {
     let rig = rig_kind(&loaded)?;
     let measured = MeasuredData::read(&request.measured, rig, request.curve_column.as_deref())?;
     let out = out_dir(&loaded, &request.measured, request.out.clone());
-    let evaluator = Evaluator::new(&request.scenario, request.overrides.clone(), measured.clone(), &out.join("runs"))?;
+    let evaluator = Evaluator::new(&request.scenario, request.overrides.clone(), measured.clone(), &request.cache)?;
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let d = diagnosis::diagnose(evaluator, &request.options)?;
     std::fs::write(out.join("diagnosis.json"), serde_json::to_string_pretty(&d)?)?;
     let mut entries = vec![Entry {

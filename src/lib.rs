@@ -14,6 +14,7 @@ pub mod output;
 pub mod replay;
 pub mod rig;
 pub mod run;
+pub mod run_cache;
 pub mod scenario;
 pub mod sense;
 pub mod shape;

@@ -57,9 +57,13 @@ enum Command {
         /// Output folder [default: out/<scenario name>-vs-<measured file stem>].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Folder of finished runs, shared by every compare and diagnose (a run found there is not run again).
+        #[arg(long, default_value = "out/cache")]
+        cache: PathBuf,
     },
     /// Find which registered physical effect the model is missing: baseline,
-    /// noise floor, a fit of each effect's strength, a ranking, greedy rounds.
+    /// specimen scatter, each effect on a grid of strengths, thresholds
+    /// calibrated on null cases, a ranking, detection limits, greedy rounds.
     Diagnose {
         scenario: PathBuf,
         #[arg(long)]
@@ -74,13 +78,15 @@ enum Command {
         /// Greedy rounds.
         #[arg(long, default_value_t = ballast::diagnose::DiagnoseOptions::default().rounds)]
         rounds: usize,
-        /// Extra specimen seeds for the noise floor.
+        /// Extra specimen seeds: the specimen scatter and the null cases that calibrate the thresholds.
         #[arg(long, default_value_t = ballast::diagnose::DiagnoseOptions::default().noise_seeds)]
         noise_seeds: usize,
-        /// Extra specimen seeds for the scatter under a winning effect that
-        /// prepares specimens of its own (shape, breakage); 0 keeps the baseline's.
+        /// Extra specimen seeds run with a winning effect at its strength (how its size varies between specimens).
         #[arg(long, default_value_t = ballast::diagnose::DiagnoseOptions::default().model_noise_seeds)]
         model_noise_seeds: usize,
+        /// False-positive rate the support thresholds are set at.
+        #[arg(long, default_value_t = ballast::diagnose::DiagnoseOptions::default().alpha)]
+        alpha: f64,
         /// Write the scenario with the supported effects switched on.
         #[arg(long)]
         apply: bool,
@@ -89,6 +95,9 @@ enum Command {
         apply_to: Option<PathBuf>,
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Folder of finished runs, shared by every compare and diagnose (a run found there is not run again).
+        #[arg(long, default_value = "out/cache")]
+        cache: PathBuf,
     },
     /// Run a peer benchmark scenario (../shared/peers) and print its figures
     /// as a `RESULT key=value ...` line, as the peer scripts do.
@@ -119,8 +128,8 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Compare { scenario, measured, overrides, curve_column, out } => {
-            report(ballast::cli::compare(&scenario, &measured, &overrides, curve_column.as_deref(), out))
+        Command::Compare { scenario, measured, overrides, curve_column, out, cache } => {
+            report(ballast::cli::compare(&scenario, &measured, &overrides, curve_column.as_deref(), out, &cache))
         }
         Command::Diagnose {
             scenario,
@@ -131,11 +140,13 @@ fn main() -> ExitCode {
             rounds,
             noise_seeds,
             model_noise_seeds,
+            alpha,
             apply,
             apply_to,
             out,
+            cache,
         } => {
-            let options = ballast::diagnose::DiagnoseOptions { effects, rounds, noise_seeds, model_noise_seeds };
+            let options = ballast::diagnose::DiagnoseOptions { effects, rounds, noise_seeds, model_noise_seeds, alpha };
             let request = ballast::cli::DiagnoseRequest {
                 scenario,
                 measured,
@@ -145,6 +156,7 @@ fn main() -> ExitCode {
                 apply,
                 apply_to,
                 out,
+                cache,
             };
             report(ballast::cli::diagnose(&request))
         }
@@ -177,6 +189,7 @@ fn main() -> ExitCode {
                 checkpoint_at_step,
                 progress: !quiet,
                 print_warnings: true,
+                records_only: false,
             };
             match run(&loaded, &options) {
                 Ok(outcome) => {

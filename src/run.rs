@@ -33,6 +33,10 @@ pub struct RunOptions {
     /// does; a diagnosis, whose what-if variants continue a specimen under
     /// other laws on purpose, does not).
     pub print_warnings: bool,
+    /// Write only what a comparison reads (series.csv, summary.json and the
+    /// prepared specimen): no VTK snapshots, plots or final checkpoint, as
+    /// for the many runs of a diagnosis.
+    pub records_only: bool,
 }
 
 /// What a finished run produced.
@@ -50,7 +54,7 @@ pub fn run(loaded: &LoadedScenario, options: &RunOptions) -> anyhow::Result<RunO
     };
     let threads = if options.threads > 0 { options.threads } else { loaded.scenario.simulation.threads };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-    prepare_output(&options.out, options.overwrite)?;
+    prepare_output(&options.out, options.overwrite, !options.records_only)?;
     if options.print_warnings {
         for w in &warnings {
             eprintln!("warning: {w}");
@@ -85,7 +89,9 @@ pub fn run(loaded: &LoadedScenario, options: &RunOptions) -> anyhow::Result<RunO
                 }
             }
             if world.time >= schedule.next_snapshot - 0.5 * world.dt {
-                write_snapshot(&options.out, &world, schedule.snapshots)?;
+                if !options.records_only {
+                    write_snapshot(&options.out, &world, schedule.snapshots)?;
+                }
                 schedule.snapshots += 1;
                 schedule.next_snapshot += snapshot_interval;
             }
@@ -119,9 +125,11 @@ pub fn run(loaded: &LoadedScenario, options: &RunOptions) -> anyhow::Result<RunO
     if status == "completed" && !matches!(rig, Rig::Settle(_)) {
         status = "time limit reached before the test finished (raise simulation.duration)";
     }
-    write_snapshot(&options.out, &world, schedule.snapshots)?;
-    if blowup.is_none() {
-        checkpoint(loaded, &world, &rig, &schedule).save(&options.out.join("checkpoint.bin"))?;
+    if !options.records_only {
+        write_snapshot(&options.out, &world, schedule.snapshots)?;
+        if blowup.is_none() {
+            checkpoint(loaded, &world, &rig, &schedule).save(&options.out.join("checkpoint.bin"))?;
+        }
     }
     let steps = world.step_count - start_step;
     let summary_value = serde_json::json!({
@@ -144,7 +152,7 @@ pub fn run(loaded: &LoadedScenario, options: &RunOptions) -> anyhow::Result<RunO
         "scenario_toml": loaded.text,
     });
     summary::write_summary(options.out.join("summary.json"), &summary_value)?;
-    if blowup.is_none() {
+    if blowup.is_none() && !options.records_only {
         // After a blow-up the last rows may hold non-finite values; the
         // diagnosis matters more than the charts.
         write_plots(&options.out, &rig)?;
@@ -239,7 +247,7 @@ fn checkpoint<'a>(
 }
 
 /// Refuses to mix a new run into earlier results unless asked to replace them.
-fn prepare_output(out: &Path, overwrite: bool) -> anyhow::Result<()> {
+fn prepare_output(out: &Path, overwrite: bool, snapshots: bool) -> anyhow::Result<()> {
     if out.join("summary.json").exists() && !overwrite {
         bail!(
             "{} already holds results (summary.json); pass --overwrite to replace them, or --out to write elsewhere",
@@ -252,7 +260,8 @@ fn prepare_output(out: &Path, overwrite: bool) -> anyhow::Result<()> {
         }
         let _ = std::fs::remove_dir_all(out.join("vtk"));
     }
-    std::fs::create_dir_all(out.join("vtk")).with_context(|| format!("creating {}", out.display()))?;
+    let dir = if snapshots { out.join("vtk") } else { out.to_path_buf() };
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", out.display()))?;
     Ok(())
 }
 

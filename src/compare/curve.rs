@@ -41,6 +41,9 @@ impl CurveKey {
 pub struct Curve {
     source: String,
     key: Option<CurveKey>,
+    /// Which repeat of the test this is, in a file that holds several
+    /// (its `repeat` column); None in a file without one.
+    repeat: Option<Real>,
     /// Data row (1 = first row after the header) of each value in `source`.
     rows: Vec<usize>,
     columns: Vec<(Channel, Vec<Real>)>,
@@ -54,17 +57,18 @@ impl Curve {
     pub fn new(source: impl Into<String>, columns: Vec<(Channel, Vec<Real>)>) -> Curve {
         let len = columns.first().map_or(0, |(_, values)| values.len());
         assert!(columns.iter().all(|(_, values)| values.len() == len), "curve columns differ in length");
-        Curve { source: source.into(), key: None, rows: (1..=len).collect(), columns }
+        Curve { source: source.into(), key: None, repeat: None, rows: (1..=len).collect(), columns }
     }
 
     /// The rows `rows` (data rows of the file, 1-based) of a file's columns.
     pub(super) fn from_rows(
         source: String,
         key: Option<CurveKey>,
+        repeat: Option<Real>,
         rows: Vec<usize>,
         columns: Vec<(Channel, Vec<Real>)>,
     ) -> Curve {
-        Curve { source, key, rows, columns }
+        Curve { source, key, repeat, rows, columns }
     }
 
     /// The same curve identified by `channel` = `value`: a run whose series
@@ -82,9 +86,27 @@ impl Curve {
         self.key.as_ref()
     }
 
-    /// `200 kPa`, or "" for the one curve of a file without curve column.
+    /// The same curve without its key: a run compared with a file of one
+    /// curve that names no key.
+    pub fn without_key(mut self) -> Curve {
+        self.key = None;
+        self
+    }
+
+    /// The repeat this curve is, in a file of repeated tests.
+    pub fn repeat(&self) -> Option<Real> {
+        self.repeat
+    }
+
+    /// `200 kPa`, `200 kPa, repeat 2`, or "" for the one curve of a file
+    /// without curve or repeat column.
     pub fn label(&self) -> String {
-        self.key.as_ref().map_or_else(String::new, CurveKey::label)
+        let key = self.key.as_ref().map_or_else(String::new, CurveKey::label);
+        match (self.repeat, key.is_empty()) {
+            (None, _) => key,
+            (Some(r), true) => format!("repeat {r}"),
+            (Some(r), false) => format!("{key}, repeat {r}"),
+        }
     }
 
     pub fn len(&self) -> usize {

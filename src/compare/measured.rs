@@ -95,9 +95,13 @@ impl MeasuredData {
             }
             None => None,
         };
-        let curves = split(file, columns, keys);
+        let repeats = series.channel(REPEAT).map(|(_, values)| values.to_vec());
+        let curves = split(file, columns, keys, repeats);
         for curve in &curves {
             validate_curve(rig, curve)?;
+        }
+        if curves.iter().any(|c| c.repeat().is_some()) {
+            validate_repeats(file, &curves)?;
         }
         Ok(MeasuredData { file: file.display().to_string(), curves, conversions })
     }
@@ -108,7 +112,7 @@ impl MeasuredData {
         let file = file.into();
         for (k, curve) in curves.iter().enumerate() {
             validate_curve(rig, curve)?;
-            if curves[..k].iter().any(|c| same_key(c, curve)) {
+            if curves[..k].iter().any(|c| same_key(c, curve) && c.repeat() == curve.repeat()) {
                 return Err(InputError::new(
                     curve.source(),
                     "",
@@ -131,6 +135,66 @@ impl MeasuredData {
     pub fn conversions(&self) -> &[Conversion] {
         &self.conversions
     }
+}
+
+/// The column that tells repeats of one test apart (dimensionless).
+pub const REPEAT: &str = "repeat";
+
+/// Checks a file's repeats: every curve repeated, as often as the others,
+/// its repeats of equal length (the same test recorded alike).
+fn validate_repeats(file: &Path, curves: &[Curve]) -> InputResult<()> {
+    let mut groups: Vec<Vec<&Curve>> = Vec::new();
+    for curve in curves {
+        match groups.iter_mut().find(|g| same_key(g[0], curve)) {
+            Some(group) => group.push(curve),
+            None => groups.push(vec![curve]),
+        }
+    }
+    let name = |group: &[&Curve]| {
+        group[0].key().map_or_else(|| "the file's curve".to_string(), |k| format!("the curve {}", k.label()))
+    };
+    if groups.iter().all(|g| g.len() == 1) {
+        let value = curves[0].repeat().unwrap_or_default();
+        return Err(InputError::new(
+            file,
+            format!("column '{REPEAT}'"),
+            format!(
+                "every curve has one repeat (value {value}): a repeat column tells several repeats of a test \
+                 apart, so it needs at least two; remove the column, or add the other repeats"
+            ),
+        ));
+    }
+    for group in &groups {
+        if group.len() != groups[0].len() {
+            return Err(InputError::new(
+                file,
+                format!("column '{REPEAT}'"),
+                format!(
+                    "{} has {} repeats, {} has {}: every curve needs the same number of repeats",
+                    name(group),
+                    group.len(),
+                    name(&groups[0]),
+                    groups[0].len()
+                ),
+            ));
+        }
+        if let Some(other) = group.iter().find(|c| c.len() != group[0].len()) {
+            return Err(InputError::new(
+                file,
+                format!("column '{REPEAT}'"),
+                format!(
+                    "repeats of unequal length in {}: repeat {} has {} rows, repeat {} has {}; \
+                     repeats of one test must be recorded alike (the same rows)",
+                    name(group),
+                    group[0].repeat().unwrap_or_default(),
+                    group[0].len(),
+                    other.repeat().unwrap_or_default(),
+                    other.len()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Whether two curves carry the same key (or both none).
@@ -267,32 +331,38 @@ fn quoted(columns: &[String]) -> String {
     columns.iter().map(|c| format!("'{c}'")).collect::<Vec<_>>().join(", ")
 }
 
-/// Splits rows into curves by their key value, in order of first
+/// Splits rows into curves by their key value and repeat, in order of first
 /// appearance (rows of a curve need not be adjacent); one curve without key
-/// when there is no curve column.
-fn split(file: &Path, columns: Vec<(Channel, Vec<Real>)>, keys: Option<(Channel, Vec<Real>)>) -> Vec<Curve> {
+/// when there is no curve column and no repeat column.
+fn split(
+    file: &Path,
+    columns: Vec<(Channel, Vec<Real>)>,
+    keys: Option<(Channel, Vec<Real>)>,
+    repeats: Option<Vec<Real>>,
+) -> Vec<Curve> {
     let source = file.display().to_string();
-    let Some((key_channel, keys)) = keys else {
-        let rows = (1..=columns[0].1.len()).collect();
-        return vec![Curve::from_rows(source, None, rows, columns)];
-    };
-    let mut groups: Vec<(Real, Vec<usize>)> = Vec::new();
-    for (k, &key) in keys.iter().enumerate() {
-        match groups.iter_mut().find(|(value, _)| *value == key) {
+    let rows = columns[0].1.len();
+    let key_of = |k: usize| keys.as_ref().map(|(_, values)| values[k]);
+    let repeat_of = |k: usize| repeats.as_ref().map(|values| values[k]);
+    let mut groups: Vec<((Option<Real>, Option<Real>), Vec<usize>)> = Vec::new();
+    for k in 0..rows {
+        let id = (key_of(k), repeat_of(k));
+        match groups.iter_mut().find(|(g, _)| *g == id) {
             Some((_, indices)) => indices.push(k),
-            None => groups.push((key, vec![k])),
+            None => groups.push((id, vec![k])),
         }
     }
     groups
         .into_iter()
-        .map(|(value, indices)| {
+        .map(|((value, repeat), indices)| {
             let picked = columns
                 .iter()
                 .map(|(channel, values)| (channel.clone(), indices.iter().map(|&k| values[k]).collect()))
                 .collect();
-            let key = CurveKey { channel: key_channel.clone(), value };
+            let key =
+                value.zip(keys.as_ref()).map(|(value, (channel, _))| CurveKey { channel: channel.clone(), value });
             let rows = indices.iter().map(|k| k + 1).collect();
-            Curve::from_rows(source.clone(), Some(key), rows, picked)
+            Curve::from_rows(source.clone(), key, repeat, rows, picked)
         })
         .collect()
 }

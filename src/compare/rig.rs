@@ -119,6 +119,15 @@ impl RigKind {
         (self == RigKind::DirectShear).then(|| Channel::new("target_normal_stress", "kPa"))
     }
 
+    /// The scenario setting that a curve key of `channel` sets, with the
+    /// unit it takes: one direct shear run per target normal stress. None
+    /// for a column the rig cannot set.
+    pub fn curve_key_setting(self, channel: &Channel) -> Option<(&'static str, &'static str)> {
+        let target = self.default_curve_column()?;
+        (channel.name == target.name && crate::output::unit_factor(&channel.unit, &target.unit).is_some())
+            .then_some(("rig.normal_stress_kpa", "kPa"))
+    }
+
     /// The curve the headline compares. For the cyclic box that is the
     /// permanent settlement at each whole cycle N (the value at cycle = N, the
     /// end of the cycle's unloading), so a trace sampled many times a cycle

@@ -52,12 +52,42 @@ pub trait Effect: Sync {
     fn needs_new_specimen(&self) -> bool {
         false
     }
+    /// Whether it acts while the specimen is deposited and compacted (wall
+    /// friction holds the stones up as they settle): its trials then prepare
+    /// a specimen under it, with the baseline's seed (common random numbers),
+    /// rather than continue the baseline's. A rig whose preparation leaves it
+    /// out (the direct shear box prepares without cohesion) gives such a
+    /// trial the baseline's specimen again, as its probe run shows.
+    fn acts_during_preparation(&self) -> bool {
+        false
+    }
     /// For an effect that needs a specimen of its own: the overrides that
     /// prepare one specimen every strength can continue (bonds prepared
     /// unbreakable, then given each trial's strength), so a fit prepares
     /// once. None: each strength prepares its own (another shape).
     fn shared_specimen(&self, _scenario: &LoadedScenario) -> Option<Vec<String>> {
         None
+    }
+}
+
+/// How an effect's trials get their specimens.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TrialSpecimen {
+    /// They continue the baseline's prepared specimen.
+    Baseline,
+    /// Each prepares its own, with the baseline's seed.
+    Fresh,
+    /// All continue one specimen prepared with these overrides.
+    Shared(Vec<String>),
+}
+
+/// How `effect`'s trials on `scenario` get their specimens.
+pub fn trial_specimen(effect: &dyn Effect, scenario: &LoadedScenario) -> TrialSpecimen {
+    match (effect.needs_new_specimen(), effect.shared_specimen(scenario)) {
+        (true, Some(overrides)) => TrialSpecimen::Shared(overrides),
+        (true, None) => TrialSpecimen::Fresh,
+        (false, _) if effect.acts_during_preparation() => TrialSpecimen::Fresh,
+        (false, _) => TrialSpecimen::Baseline,
     }
 }
 
@@ -96,6 +126,19 @@ pub fn boundary_rows(scenario: &LoadedScenario) -> Vec<usize> {
             stones.contains(&m[0]) != stones.contains(&m[1])
         })
         .collect()
+}
+
+/// Indices of the interaction rows between a stone and the rig's walls
+/// (its `wall_material`): the boundary that holds the specimen, not the part
+/// that loads it (a sleeper) nor a base of its own material (the push test's
+/// subgrade). Every stone–structure row where the rig names no wall.
+pub fn wall_rows(scenario: &LoadedScenario) -> Vec<usize> {
+    let rig = toml::Value::try_from(&scenario.scenario.rig).ok();
+    let wall = rig.as_ref().and_then(|r| r.get("wall_material")?.as_str().map(String::from));
+    let rows = boundary_rows(scenario);
+    let Some(wall) = wall else { return rows };
+    let s = &scenario.scenario;
+    rows.into_iter().filter(|&k| s.interactions[k].materials.contains(&wall)).collect()
 }
 
 /// The shape names the fills use, with their specs' indices.

@@ -1,12 +1,13 @@
-//! Running a scenario variant against the measurements: one run per measured
-//! curve (direct shear: one per normal stress), the prepared specimen reused
-//! where it can be, and the comparison's headline error.
+//! Running a scenario variant against the measurements: one run per
+//! measured curve key (direct shear: one per normal stress, from one
+//! prepared specimen), through the run cache, and its comparison.
 
 use crate::compare::{self, Comparison, Curve, MeasuredData, RigKind};
-use crate::output::Series;
-use crate::run::{RunOptions, run};
+use crate::error::InputError;
+use crate::output::{Channel, Series, unit_factor};
+use crate::run_cache::RunCache;
 use crate::scenario::{self, LoadedScenario};
-use anyhow::{Context, bail};
+use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -28,12 +29,12 @@ pub fn rig_kind(scenario: &LoadedScenario) -> anyhow::Result<RigKind> {
 #[derive(Debug, Clone)]
 pub struct Evaluation {
     pub comparison: Comparison,
-    /// The simulated curves it compared.
+    /// The simulated curves it compared (one per measured curve key).
     pub curves: Vec<Curve>,
     pub error: f64,
     /// The specimen the variant prepared (or continued).
     pub specimen: Option<PathBuf>,
-    /// Output folders of its runs.
+    /// Folders of its runs (in the cache).
     pub runs: Vec<PathBuf>,
 }
 
@@ -44,26 +45,33 @@ pub struct Evaluator {
     pub base: Vec<String>,
     pub measured: MeasuredData,
     pub rig: RigKind,
-    /// Folder for the runs.
-    pub work: PathBuf,
+    pub cache: RunCache,
     /// Threads per run.
     pub threads: usize,
-    counter: AtomicUsize,
+    /// The overrides of each measured curve key's run, in file order.
+    curve_settings: Vec<Vec<String>>,
+    /// Runs made (not found in the cache), and found.
+    ran: AtomicUsize,
+    found: AtomicUsize,
 }
 
 impl Evaluator {
-    pub fn new(scenario_path: &Path, base: Vec<String>, measured: MeasuredData, work: &Path) -> anyhow::Result<Self> {
+    /// Checks that every measured curve key is a loading the rig sets, and
+    /// opens the run cache.
+    pub fn new(scenario_path: &Path, base: Vec<String>, measured: MeasuredData, cache: &Path) -> anyhow::Result<Self> {
         let loaded = scenario::load(scenario_path, &base)?;
         let rig = rig_kind(&loaded)?;
-        std::fs::create_dir_all(work).with_context(|| format!("creating {}", work.display()))?;
+        let curve_settings = curve_settings(rig, &loaded, &measured)?;
         Ok(Evaluator {
             scenario_path: scenario_path.to_path_buf(),
             base,
             measured,
             rig,
-            work: work.to_path_buf(),
+            cache: RunCache::open(cache)?,
             threads: 1,
-            counter: AtomicUsize::new(0),
+            curve_settings,
+            ran: AtomicUsize::new(0),
+            found: AtomicUsize::new(0),
         })
     }
 
@@ -73,67 +81,112 @@ impl Evaluator {
         Ok(scenario::load(&self.scenario_path, &all)?)
     }
 
-    /// Runs the variant `extra` for every measured curve, continuing
-    /// `specimen` when given (else preparing one with the first curve's run)
-    /// and compares with the measurements.
+    /// Runs made so far, and runs found in the cache.
+    pub fn run_counts(&self) -> (usize, usize) {
+        (self.ran.load(Ordering::Relaxed), self.found.load(Ordering::Relaxed))
+    }
+
+    /// Runs the variant `extra` for every measured curve key, continuing
+    /// `specimen` when given (else preparing one with the first key's run),
+    /// and compares it with the measurements.
     pub fn evaluate(&self, label: &str, extra: &[String], specimen: Option<&Path>) -> anyhow::Result<Evaluation> {
         let mut specimen = specimen.map(Path::to_path_buf);
         let mut curves = Vec::new();
         let mut runs = Vec::new();
-        for set in self.curve_overrides() {
-            let overrides: Vec<String> = extra.iter().cloned().chain(set).collect();
+        let keyed = self.measured.curves().iter().any(|c| c.key().is_some());
+        for set in &self.curve_settings {
+            let overrides: Vec<String> = extra.iter().cloned().chain(set.iter().cloned()).collect();
             let loaded = self.scenario(&overrides)?;
-            let id = self.counter.fetch_add(1, Ordering::Relaxed);
-            let out = self.work.join(format!("{id:04}_{}", sanitize(label)));
-            let options = RunOptions {
-                out: out.clone(),
-                overwrite: true,
-                threads: self.threads,
-                resume: specimen.clone(),
-                ..Default::default()
-            };
-            let outcome = run(&loaded, &options).with_context(|| format!("variant '{label}'"))?;
-            if outcome.summary["status"] != "test complete" {
-                bail!(
-                    "variant '{label}': the rig did not finish ({}); raise simulation.duration",
-                    outcome.summary["status"]
-                );
+            let run = self.cache.run(&loaded, specimen.as_deref(), self.threads).with_context(|| {
+                format!(
+                    "variant '{label}' ({})",
+                    if overrides.is_empty() { "as written".into() } else { overrides.join(" ") }
+                )
+            })?;
+            let counter = if run.hit { &self.found } else { &self.ran };
+            counter.fetch_add(1, Ordering::Relaxed);
+            if specimen.is_none() && run.dir.join("specimen.bin").exists() {
+                specimen = Some(run.dir.join("specimen.bin"));
             }
-            if specimen.is_none() && out.join("specimen.bin").exists() {
-                specimen = Some(out.join("specimen.bin"));
-            }
-            let series = Series::read(out.join("series.csv"))?;
-            let data =
-                MeasuredData::from_series(out.join("series.csv").display().to_string(), &series, self.rig, None)?;
-            curves.extend(data.curves().iter().cloned());
-            runs.push(out);
+            let series_path = run.dir.join("series.csv");
+            let series = Series::read(&series_path)?;
+            let data = MeasuredData::from_series(&series_path, &series, self.rig, None)?;
+            // A file of one curve without a key is compared with the run as it is.
+            curves.extend(data.curves().iter().map(|c| if keyed { c.clone() } else { c.clone().without_key() }));
+            runs.push(run.dir);
         }
         let comparison = compare::compare(self.rig, &curves, &self.measured)?;
         Ok(Evaluation { error: comparison.headline_error(), comparison, curves, specimen, runs })
     }
-
-    /// An evaluation's comparison and curves, for the misfit.
-    pub fn evidence<'a>(&'a self, e: &'a Evaluation) -> crate::diagnose::objective::Evidence<'a> {
-        crate::diagnose::objective::Evidence {
-            rig: self.rig,
-            comparison: &e.comparison,
-            simulated: &e.curves,
-            measured: &self.measured,
-        }
-    }
-
-    /// One override set per measured curve: the curve key as the rig's loading.
-    fn curve_overrides(&self) -> Vec<Vec<String>> {
-        let keys: Vec<f64> = self.measured.curves().iter().filter_map(|c| c.key().map(|k| k.value)).collect();
-        match self.rig {
-            RigKind::DirectShear if !keys.is_empty() => {
-                keys.iter().map(|v| vec![format!("rig.normal_stress_kpa={v}")]).collect()
-            }
-            _ => vec![Vec::new()],
-        }
-    }
 }
 
-fn sanitize(label: &str) -> String {
-    label.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '.' { c } else { '_' }).collect()
+/// One override set per measured curve key: the key as the rig's loading.
+/// A file of one curve without a key is run as the scenario stands; a key
+/// the rig cannot set, or that contradicts the scenario, is an input error.
+fn curve_settings(rig: RigKind, loaded: &LoadedScenario, measured: &MeasuredData) -> anyhow::Result<Vec<Vec<String>>> {
+    let mut keys: Vec<(Channel, f64)> = Vec::new();
+    for c in measured.curves() {
+        if let Some(k) = c.key()
+            && !keys.iter().any(|(_, v)| *v == k.value)
+        {
+            keys.push((k.channel.clone(), k.value));
+        }
+    }
+    if keys.is_empty() {
+        check_single_curve(rig, loaded, measured)?;
+        return Ok(vec![Vec::new()]);
+    }
+    let Some((setting, unit)) = rig.curve_key_setting(&keys[0].0) else {
+        let allowed = rig.default_curve_column().map_or("none: give one curve per file".to_string(), |c| c.column());
+        return Err(InputError::new(
+            measured.file(),
+            format!("column '{}'", keys[0].0.column()),
+            format!(
+                "its curve keys ({}) match no value of the scenario: the {} rig sets no loading from this column; allowed curve columns: {allowed}",
+                keys.iter().map(|(_, v)| v.to_string()).collect::<Vec<_>>().join(", "),
+                rig.title()
+            ),
+        )
+        .into());
+    };
+    keys.iter()
+        .map(|(channel, value)| {
+            let factor = unit_factor(&channel.unit, unit).context("a curve key converts to its setting's unit")?;
+            Ok(vec![format!("{setting}={}", value * factor)])
+        })
+        .collect()
+}
+
+/// A file of one direct shear curve without a key is run at the scenario's
+/// normal stress: its measured normal stress, where it has one, must agree.
+fn check_single_curve(rig: RigKind, loaded: &LoadedScenario, measured: &MeasuredData) -> anyhow::Result<()> {
+    let Some((setting, unit)) = rig.default_curve_column().and_then(|c| rig.curve_key_setting(&c)) else {
+        return Ok(());
+    };
+    let Some(sigma) = measured.curves().first().and_then(|c| c.values(&compare::rig::normal_stress())) else {
+        return Ok(());
+    };
+    let scenario_value = toml::Value::try_from(&loaded.scenario.rig)
+        .ok()
+        .and_then(|r| r.get(setting.trim_start_matches("rig."))?.as_float());
+    let mut sorted = sigma.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    if let Some(expected) = scenario_value
+        && (median - expected).abs() > 0.25 * expected.abs()
+    {
+        let column = compare::rig::normal_stress().column();
+        return Err(InputError::new(
+            measured.file(),
+            format!("column '{column}'"),
+            format!(
+                "the measured normal stress is about {median:.4} {unit}, but {} runs at {setting} = {expected}: \
+                 add a curve column ({}) or pass --set {setting}={median:.4}",
+                loaded.path.display(),
+                rig.default_curve_column().map(|c| c.column()).unwrap_or_default()
+            ),
+        )
+        .into());
+    }
+    Ok(())
 }

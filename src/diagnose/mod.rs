@@ -1,27 +1,54 @@
-//! `ballast diagnose`: which physical effect is the model missing? Baseline,
-//! noise floor from other specimen seeds, a fit of each registered effect's
-//! strength on the same prepared specimen, a ranking by error reduction with
-//! a verdict per effect, then a greedy further round with the winner on, and
-//! with several effects on, a refit of each with the others at theirs.
+//! `ballast diagnose`: which physical effect is the model missing?
+//!
+//! 1. The model side (`model`): the baseline, other specimen seeds, a probe,
+//!    and every applicable effect at fixed strengths of its range (`grid`),
+//!    on the baseline's specimen or on one prepared under the effect. None of
+//!    these runs depends on the measured values, and all go through the run
+//!    cache.
+//! 2. Features (`features`): windowed fits of each curve's phases and shape,
+//!    the runs resampled at the measured abscissae; the measurement noise
+//!    read off the lab curves (`noise`).
+//! 3. The test (`statistic`): each effect's chi^2 profile with the features'
+//!    covariance (specimen scatter, drift, lab repeats and noise), its
+//!    support the fall of chi^2 with any one feature left out.
+//! 4. Calibration by simulation (`calibration`): null cases from the
+//!    model's own specimens set the support thresholds at the stated
+//!    false-positive rate and the floor; simulated effects give each
+//!    effect's detection limit and interval width (`power`).
+//! 5. The winner (first ranked and supported) runs at its fitted strength,
+//!    on more specimens for its own scatter, is applied, and the next round
+//!    looks for a second effect; with several applied, each is refitted with
+//!    the others on. The verdict (`verdict`) follows rules that keep it from
+//!    contradicting the curves or claiming more than the rig can tell.
 
+pub mod calibration;
 pub mod effect;
 pub mod effects;
 pub mod evaluate;
-pub mod fit;
+pub mod features;
+pub mod grid;
 pub mod history;
+pub mod linalg;
+pub mod model;
 pub mod noise;
-pub mod objective;
+pub mod power;
 pub mod report;
+pub mod statistic;
+pub mod verdict;
 
 use crate::compare::Comparison;
 use crate::math::Real;
-use effect::{Effect, registry};
+use calibration::{Calibration, NULL_DRAWS, calibrate, interval_tolerance, null_cases};
+use effect::{Effect, TrialSpecimen, registry, trial_specimen};
 use evaluate::{Evaluation, Evaluator};
-use noise::NoiseFloor;
-use objective::Evidence;
-use rayon::prelude::*;
+use features::{Layout, Sampled, mean_sampled};
+use linalg::Matrix;
+use model::{ModelRuns, other_seeds, run_round};
+use noise::MeasurementNoise;
+use power::{EffectPower, PowerInputs, RemedyLimit};
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use statistic::{CaseStat, EffectStat, Family, LabVariance, ModelFeatures, Precisions, Reference, evaluate};
+use verdict::Kind;
 
 /// How to diagnose.
 #[derive(Debug, Clone)]
@@ -30,16 +57,22 @@ pub struct DiagnoseOptions {
     pub effects: Option<Vec<String>>,
     /// Greedy rounds (effects added one after another).
     pub rounds: usize,
-    /// Extra specimen seeds for the noise floor.
+    /// Extra specimen seeds: the scatter, the model's mean, and the null
+    /// cases of the calibration (each of them in turn as the lab).
     pub noise_seeds: usize,
-    /// Extra specimen seeds for the scatter under a winning effect that
-    /// prepares specimens of its own (0: assume the baseline's scatter).
+    /// Extra specimen seeds run with a winning effect at its strength, for
+    /// how its size varies between specimens (0: not measured).
     pub model_noise_seeds: usize,
+    /// The false-positive rate the support thresholds are set at.
+    pub alpha: Real,
 }
 
 impl Default for DiagnoseOptions {
     fn default() -> Self {
-        DiagnoseOptions { effects: None, rounds: 2, noise_seeds: 8, model_noise_seeds: 3 }
+        // 24 seeds: 25 specimens give 24 independent null cases, enough to
+        // set a 5 % threshold (fewer than 19 cannot: the expected rate of a
+        // threshold at the largest of m null values is 1 / (m + 1)).
+        DiagnoseOptions { effects: None, rounds: 2, noise_seeds: 24, model_noise_seeds: 3, alpha: 0.05 }
     }
 }
 
@@ -51,31 +84,42 @@ pub struct EffectResult {
     pub unit: String,
     pub off: Real,
     pub best: Real,
-    /// Strengths the data cannot tell from `best`: misfit within the
-    /// chi-square fluctuation (floor - 1) of its minimum.
+    /// Strengths the data cannot tell from `best` (chi^2 within the
+    /// calibrated tolerance of its minimum).
     pub interval: (Real, Real),
-    /// Noise-weighted misfit at the best strength (see `objective`).
+    /// Misfit (chi^2 / F) at the best strength.
     pub error: Real,
-    /// The current model's misfit minus `error`, both in the same terms
-    /// (corrected to the specimens' mean, or not for an effect that needs a
-    /// specimen of its own).
+    /// Misfit at "off" in this effect's terms minus `error`.
     pub reduction: Real,
+    /// The fall of chi^2 with any one feature left out (the smallest).
+    pub support: Real,
+    /// What the support must exceed (calibrated on null cases).
+    pub threshold: Real,
+    /// The share of null cases whose support reaches this one.
+    pub p_value: Real,
     pub supported: bool,
-    /// "supported", "not above the noise floor", or why it could not be fitted.
     pub verdict: String,
-    /// (strength, error) of each evaluation.
+    /// How its trials predicted the specimens' mean.
+    pub family: Family,
+    /// (strength, misfit) at each strength that ran, "off" included.
     pub trials: Vec<(Real, Real)>,
+    /// Trials that failed, and why.
+    pub failures: Vec<String>,
 }
 
 /// One greedy round.
 #[derive(Debug, Clone, Serialize)]
 pub struct Round {
+    /// Misfit of the model the round starts from.
     pub baseline_error: Real,
-    /// Where the model of this round fails, in words.
+    /// Where it fails, in words.
     pub where_it_fails: String,
-    /// Best first.
+    /// Best first (lowest misfit reached).
     pub ranking: Vec<EffectResult>,
     pub winner: Option<String>,
+    pub calibration: Calibration,
+    /// Family-wise p of the strongest support.
+    pub family_p: Real,
 }
 
 /// An effect the diagnosis switched on.
@@ -83,23 +127,73 @@ pub struct Round {
 pub struct Applied {
     pub name: String,
     pub strength: Real,
+    pub unit: String,
+    pub interval: (Real, Real),
     pub overrides: Vec<String>,
+    /// Specimens its strength was run on to measure how its size varies
+    /// between specimens (besides the baseline's).
+    pub confirmed_on: usize,
+}
+
+/// The specimens and noise behind the covariance.
+#[derive(Debug, Clone, Serialize)]
+pub struct Scatter {
+    pub features: Vec<String>,
+    pub specimens: usize,
+    /// Shrinkage weight of the specimen covariance (1: correlations ignored).
+    pub shrinkage: Real,
+    /// The test probe's drift as a share of the specimen variance.
+    pub drift: Option<Real>,
+    pub lab_repeats: usize,
+    pub measurement_noise: MeasurementNoise,
+}
+
+/// Runs made and runs found in the cache.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct RunCounts {
+    pub made: usize,
+    pub reused: usize,
+}
+
+/// The model's prediction of the main curve of each measured curve key,
+/// and the lab's (mean over its repeats), for the report.
+#[derive(Debug, Clone)]
+pub struct Predictions {
+    pub labels: Vec<String>,
+    pub columns: Vec<String>,
+    pub x: Vec<Vec<Real>>,
+    pub lab: Sampled,
+    /// The specimens' mean and standard deviation.
+    pub baseline: Sampled,
+    pub baseline_sd: Vec<Vec<Real>>,
+    /// With the applied effects (None without).
+    pub applied: Option<Sampled>,
 }
 
 #[derive(Debug, Clone, Serialize)]
 pub struct Diagnosis {
     pub scenario: String,
     pub measured: String,
-    pub noise: NoiseFloor,
+    pub scatter: Scatter,
     pub rounds: Vec<Round>,
-    /// With several effects applied: each refitted with the others on, in
-    /// the order they were applied (empty with fewer than two).
+    /// With several effects applied: each refitted with the others on.
     pub refits: Vec<EffectResult>,
     pub applied: Vec<Applied>,
+    /// Each effect's detection limits as things stand (round 1).
+    pub limits: Vec<EffectPower>,
+    /// For a "cannot tell": the remedies tried for the effect in question.
+    pub remedies: Vec<RemedyLimit>,
     pub baseline_error: Real,
     pub final_error: Real,
-    /// The conclusion in words.
+    /// The floor a correct model's misfit stays below.
+    pub floor: Real,
+    /// Main-curve NRMSE against the measured curve, without and with the applied effects.
+    pub nrmse: (Real, Real),
+    pub kind: Kind,
     pub verdict: String,
+    pub runs: RunCounts,
+    #[serde(skip)]
+    pub predictions: Option<Predictions>,
     #[serde(skip)]
     pub baseline: Option<Comparison>,
     #[serde(skip)]
@@ -108,327 +202,608 @@ pub struct Diagnosis {
     pub baseline_evaluation: Option<Evaluation>,
 }
 
+/// A round's statistics on the real lab, with its calibration.
+struct Analysis {
+    features: ModelFeatures,
+    case: CaseStat,
+    calibration: Calibration,
+    results: Vec<EffectResult>,
+}
+
 /// Runs the diagnosis. `evaluator` holds the scenario (with the user's
 /// overrides) and the measurements.
 pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::Result<Diagnosis> {
-    let scenario = evaluator.scenario(&[])?;
-    let baseline = evaluator.evaluate("baseline", &[], None)?;
-    let seed = scenario.scenario.simulation.seed;
-    let (seeds, probe) = rayon::join(
-        || other_seeds(&evaluator, "", &[], seed, options.noise_seeds),
-        || probe(&evaluator, &scenario, &baseline),
-    );
-    let (seeds, probe) = (seeds?, probe?);
-    let specimens: Vec<Evidence> = std::iter::once(&baseline).chain(&seeds).map(|e| evaluator.evidence(e)).collect();
-    let probe = probe.as_ref().map(|p| evaluator.evidence(p));
-    let mut noise = noise::noise_floor(evaluator.rig, &specimens, probe.as_ref(), &evaluator.measured)?;
-    let baseline_misfit = noise.objective.misfit(&evaluator.evidence(&baseline), true);
-
-    let effects: Vec<Box<dyn Effect>> = registry()
+    let registered: Vec<Box<dyn Effect>> = registry()
         .into_iter()
         .filter(|e| options.effects.as_ref().is_none_or(|names| names.iter().any(|n| n == e.name())))
         .collect();
+    let model = evaluator.scenario(&[])?;
+    let baseline = evaluator.evaluate("baseline", &[], None)?;
+    let layout = Layout::new(evaluator.rig, &evaluator.measured, &baseline.curves)?;
+    let candidates: Vec<&dyn Effect> = registered.iter().map(|e| e.as_ref()).filter(|e| e.applicable(&model)).collect();
+    if candidates.is_empty() {
+        anyhow::bail!("no registered effect applies to {}", evaluator.scenario_path.display());
+    }
+    let runs = run_round(&evaluator, &model, baseline.clone(), Vec::new(), options.noise_seeds, &candidates)?;
+    let others = runs.others.clone();
+    let specimens: Vec<&Evaluation> = std::iter::once(&baseline).chain(&others).collect();
+    let features = ModelFeatures::new(&layout, &runs, &specimens)?;
+    let mean = mean_sampled(&features.samples);
+    let noise = MeasurementNoise::estimate(&layout, &mean);
+    let lab = LabVariance {
+        repeats: layout.lab().len(),
+        noise_cov: noise.feature_covariance(&layout, &mean),
+        specimen_factor: 1.0,
+        extra_model_specimens: 0,
+        interaction: None,
+    };
+    let lab_features = layout.lab_features().ok_or_else(|| {
+        anyhow::anyhow!(
+            "{}: a feature cannot be taken from the measured curve (does it rise?)",
+            evaluator.measured.file()
+        )
+    })?;
+    let first = analyse(features, &layout, &noise, &lab, &lab_features, &candidates, &model, options);
+    let floor = first.calibration.floor;
+    let units: Vec<String> = candidates.iter().map(|e| e.unit().to_string()).collect();
+    let power = PowerInputs {
+        model: &first.features,
+        layout: &layout,
+        noise: &noise,
+        lab: &lab,
+        calibration: &first.calibration,
+    };
+    let limits = power.limits(&units);
+    let scatter = Scatter {
+        features: layout.names().to_vec(),
+        specimens: first.features.specimens.len(),
+        shrinkage: Reference::new(&first.features, |_| true).shrinkage,
+        drift: first.features.drift,
+        lab_repeats: lab.repeats,
+        measurement_noise: noise.clone(),
+    };
+    let baseline_error = first.case.baseline_chi2 / layout.names().len() as Real;
+    let base_specimens: Vec<Vec<Real>> = first.features.specimens.clone();
+    let base_samples = first.features.samples.clone();
+
     let user_base = evaluator.base.clone();
-    let mut applied: Vec<Applied> = Vec::new();
     let mut rounds = Vec::new();
+    let mut applied: Vec<Applied> = Vec::new();
     let mut current = baseline.clone();
-    let mut current_misfit = baseline_misfit;
-    // Whether the current model runs on the baseline's specimen (its offset
-    // from the specimens' mean known), or on one of its own (a shape effect).
-    let mut on_baseline_specimen = true;
-    for _ in 0..options.rounds {
+    let mut final_error = baseline_error;
+    let mut applied_prediction: Option<Sampled> = None;
+    let mut analysis = Some(first);
+    let mut remedies = Vec::new();
+    for round in 0..options.rounds {
+        let a = match analysis.take() {
+            Some(a) => a,
+            None => {
+                let model = evaluator.scenario(&[])?;
+                let candidates: Vec<&dyn Effect> = registered
+                    .iter()
+                    .map(|e| e.as_ref())
+                    .filter(|e| !applied.iter().any(|a| a.name == e.name()) && e.applicable(&model))
+                    .collect();
+                if candidates.is_empty() {
+                    break;
+                }
+                let runs = run_round(&evaluator, &model, current.clone(), others.clone(), 0, &candidates)?;
+                let mut features = ModelFeatures::new(&layout, &runs, &specimens)?;
+                features.specimens = base_specimens.clone();
+                features.samples = base_samples.clone();
+                analyse(features, &layout, &noise, &lab, &lab_features, &candidates, &model, options)
+            }
+        };
         let model = evaluator.scenario(&[])?;
-        let candidates: Vec<&Box<dyn Effect>> =
-            effects.iter().filter(|e| !applied.iter().any(|a| a.name == e.name()) && e.applicable(&model)).collect();
-        if candidates.is_empty() {
-            break;
+        let mut ranking = a.results.clone();
+        ranking.sort_by(|x, y| x.error.total_cmp(&y.error));
+        let winner = ranking.first().filter(|r| r.supported).cloned();
+        let family_p = a.calibration.family_p(&a.case);
+        if round == 0 && winner.is_none() {
+            remedies = settle(&power_of(&a, &layout, &noise, &lab), &a, &ranking, &limits, family_p);
         }
-        let specimen = current.specimen.clone();
-        let on = Current { evaluation: &current, on_baseline_specimen };
-        let mut ranking: Vec<Fitted> = candidates
-            .par_iter()
-            .map(|e| fit_effect(&evaluator, e.as_ref(), &model, specimen.as_deref(), &on, &noise))
-            .collect();
-        // By the misfit reached: each is chi-square / F with mean 1 for a
-        // correct model, corrected or not, so they rank alike.
-        ranking.sort_by(|a, b| a.result.error.total_cmp(&b.result.error));
-        // A winner that prepares specimens of its own is judged again with
-        // the scatter of its own model's specimens.
-        if let Some(first) = ranking.first_mut().filter(|f| f.result.supported) {
-            let effect = effects.iter().find(|e| e.name() == first.result.name).expect("a registered effect");
-            if effect.needs_new_specimen() && options.model_noise_seeds > 0 {
-                let widened =
-                    model_noise(&evaluator, effect.as_ref(), &model, first, &noise, options.model_noise_seeds)?;
-                first.result = judge(&evaluator, effect.as_ref(), &model, &first.trials, &on, &widened);
-                if first.result.supported {
-                    noise = widened;
-                }
-            }
-        }
-        let winner = ranking.first().filter(|f| f.result.supported).map(|f| (f.result.clone(), f.best().cloned()));
         rounds.push(Round {
-            baseline_error: current_misfit,
+            baseline_error: a.case.baseline_chi2 / layout.names().len() as Real,
             where_it_fails: describe(&current.comparison),
-            ranking: ranking.iter().map(|f| f.result.clone()).collect(),
-            winner: winner.as_ref().map(|w| w.0.name.clone()),
+            ranking: ranking.clone(),
+            winner: winner.as_ref().map(|w| w.name.clone()),
+            calibration: a.calibration.clone(),
+            family_p,
         });
-        let Some((result, Some(evaluation))) = winner else { break };
-        let effect = effects.iter().find(|e| e.name() == result.name).expect("a registered effect");
-        let overrides = effect.overrides(&model, result.best);
-        evaluator.base.extend(overrides.iter().cloned());
-        applied.push(Applied { name: result.name.clone(), strength: result.best, overrides });
-        on_baseline_specimen &= !effect.needs_new_specimen();
-        current_misfit = result.error;
-        current = evaluation;
+        let Some(win) = winner else { break };
+        let effect = registered.iter().find(|e| e.name() == win.name).expect("a registered effect").as_ref();
+        let k = a.features.effects.iter().position(|e| e.name == win.name).expect("the winner was fitted");
+        let overrides = effect.overrides(&model, win.best);
+        let start = match trial_specimen(effect, &model) {
+            TrialSpecimen::Baseline => current.specimen.clone(),
+            TrialSpecimen::Fresh => None,
+            TrialSpecimen::Shared(preparation) => evaluator.evaluate("shared specimen", &preparation, None)?.specimen,
+        };
+        let run = evaluator.evaluate(&format!("applied_{}", win.name), &overrides, start.as_deref())?;
+        let confirmation =
+            confirm(&evaluator, effect, &model, win.best, &a.features, k, &run, &others, &layout, options)?;
+        let judged = rejudge(&a, k, &run, &layout, &lab, &lab_features, &confirmation);
+        applied.push(Applied {
+            name: win.name.clone(),
+            strength: win.best,
+            unit: win.unit.clone(),
+            interval: win.interval,
+            overrides: overrides.clone(),
+            confirmed_on: confirmation.specimens,
+        });
+        final_error = judged.misfit;
+        applied_prediction = Some(judged.prediction);
+        evaluator.base.extend(overrides);
+        current = run;
     }
-    // Each effect was fitted while the later ones were still off, so an
-    // early one may have taken over part of a later one's work (rolling
-    // resistance raising the pre-peak stiffness too). One pass of coordinate
-    // descent: refit each with all the others at their applied strengths,
-    // kept where it lowers the misfit.
-    let mut refits = Vec::new();
-    if applied.len() > 1 {
-        for k in 0..applied.len() {
-            let others = applied.iter().enumerate().filter(|&(j, _)| j != k).flat_map(|(_, a)| a.overrides.clone());
-            evaluator.base = user_base.iter().cloned().chain(others).collect();
-            let model = evaluator.scenario(&[])?;
-            let effect = effects.iter().find(|e| e.name() == applied[k].name).expect("a registered effect");
-            let on = Current { evaluation: &current, on_baseline_specimen };
-            let fitted = fit_effect(&evaluator, effect.as_ref(), &model, current.specimen.as_deref(), &on, &noise);
-            let mut result = fitted.result.clone();
-            let better = fitted.best().cloned().filter(|_| result.error < current_misfit);
-            result.supported = better.is_some();
-            result.verdict = match &better {
-                Some(_) => {
-                    format!("refitted with the others on: {:.4} instead of {:.4}", result.best, applied[k].strength)
-                }
-                None => format!("refit no better: {:.4} kept", applied[k].strength),
-            };
-            if let Some(evaluation) = better {
-                applied[k].strength = result.best;
-                applied[k].overrides = effect.overrides(&model, result.best);
-                current_misfit = result.error;
-                current = evaluation;
-            }
-            refits.push(result);
-        }
-    }
-    let verdict = conclude(&applied, baseline_misfit, current_misfit, &noise);
+    let refits = if applied.len() > 1 {
+        refit(&mut evaluator, &user_base, &mut applied, &registered, &layout, &lab_features, &others, &specimens)?
+    } else {
+        Vec::new()
+    };
+    let predictions = predictions(&layout, &base_samples, applied_prediction);
+    let nrmse = (
+        nrmse_of(&predictions.baseline, &predictions.lab),
+        predictions.applied.as_ref().map_or(Real::NAN, |p| nrmse_of(p, &predictions.lab)),
+    );
+    let applied_words: Vec<String> =
+        applied.iter().map(|a| format!("{} = {:.4} {}", a.name, a.strength, a.unit)).collect();
+    let lean = rounds
+        .first()
+        .filter(|r| r.winner.is_none() && r.family_p < calibration::LEAN_P)
+        .and_then(|r| r.ranking.first())
+        .map(|r| {
+            format!(
+                "{} at {:.4} {} (consistent with {:.4} to {:.4}; p = {:.2} family-wise)",
+                r.name, r.best, r.unit, r.interval.0, r.interval.1, rounds[0].family_p
+            )
+        });
+    let settle_words = remedy_sentence(&remedies);
+    let (kind, verdict) = verdict::conclude(&verdict::Evidence {
+        applied: &applied_words,
+        baseline_misfit: baseline_error,
+        final_misfit: final_error,
+        floor,
+        nrmse: (nrmse.0, if nrmse.1.is_nan() { nrmse.0 } else { nrmse.1 }),
+        lean,
+        limits: &limits,
+        settle: settle_words,
+    });
+    let (made, reused) = evaluator.run_counts();
     Ok(Diagnosis {
         scenario: evaluator.scenario_path.display().to_string(),
         measured: evaluator.measured.file().to_string(),
-        noise,
+        scatter,
         rounds,
         refits,
         applied,
-        baseline_error: baseline_misfit,
-        final_error: current_misfit,
+        limits,
+        remedies,
+        baseline_error,
+        final_error,
+        floor,
+        nrmse,
+        kind,
         verdict,
+        runs: RunCounts { made, reused },
+        predictions: Some(predictions),
         baseline: Some(baseline.comparison.clone()),
         best: Some(current),
         baseline_evaluation: Some(baseline),
     })
 }
 
-/// Relative change of the stone-stone friction coefficient in the probe
-/// run: physically nothing, but enough to show whether a what-if run on the
-/// baseline's specimen stays on the baseline's trajectory. (Friction enters
-/// every law; a stiffness probe would not perturb linear contacts, whose
-/// stiffness is given, not derived from E.)
-const PROBE: Real = 1e-6;
-
-/// The baseline again on its own specimen with the stones' friction changed
-/// by `PROBE` (None where no interaction is between stones).
-fn probe(
-    evaluator: &Evaluator,
-    scenario: &crate::scenario::LoadedScenario,
-    baseline: &Evaluation,
-) -> anyhow::Result<Option<Evaluation>> {
-    let friction = effects::friction::InterparticleFriction;
-    if !friction.applicable(scenario) {
-        return Ok(None);
-    }
-    let overrides = friction.overrides(scenario, friction.off(scenario) * (1.0 + PROBE));
-    evaluator.evaluate("probe", &overrides, baseline.specimen.as_deref()).map(Some)
+fn power_of<'a>(
+    a: &'a Analysis,
+    layout: &'a Layout,
+    noise: &'a MeasurementNoise,
+    lab: &'a LabVariance,
+) -> PowerInputs<'a> {
+    PowerInputs { model: &a.features, layout, noise, lab, calibration: &a.calibration }
 }
 
-/// The model a round starts from.
-struct Current<'a> {
-    evaluation: &'a Evaluation,
-    /// Whether it runs on the baseline's specimen (its misfits corrected).
-    on_baseline_specimen: bool,
-}
-
-/// The runs of one effect's fit.
-struct Trials {
-    /// (strength, run) of each trial in order; None where it failed.
-    runs: Vec<(Real, Option<Evaluation>)>,
-    /// Why a trial failed (the last failure).
-    failure: Option<String>,
-    /// Whether its misfits are corrected by the baseline specimen's offset.
-    corrected: bool,
-}
-
-/// One effect's fit: its trials and what they show.
-struct Fitted {
-    result: EffectResult,
-    trials: Trials,
-}
-
-impl Fitted {
-    /// The run at the best strength.
-    fn best(&self) -> Option<&Evaluation> {
-        self.trials.runs.iter().find(|(s, _)| *s == self.result.best).and_then(|(_, e)| e.as_ref())
-    }
-}
-
-/// Fits one effect's strength on top of the current model. Runs that keep
-/// the baseline's specimen are corrected by its offset; an effect that needs
-/// a specimen of its own is judged on uncorrected misfits, its reduction
-/// measured from the current model's uncorrected misfit.
-fn fit_effect(
-    evaluator: &Evaluator,
-    effect: &dyn Effect,
+/// Calibrates a round on null cases and judges every effect on the lab.
+#[allow(clippy::too_many_arguments)]
+fn analyse(
+    features: ModelFeatures,
+    layout: &Layout,
+    noise: &MeasurementNoise,
+    lab: &LabVariance,
+    lab_features: &[Real],
+    effects: &[&dyn Effect],
     model: &crate::scenario::LoadedScenario,
-    specimen: Option<&Path>,
-    current: &Current,
-    noise: &NoiseFloor,
-) -> Fitted {
-    let (lo, hi) = effect.range(model);
-    let specimen: Result<Option<PathBuf>, String> = match (effect.needs_new_specimen(), effect.shared_specimen(model)) {
-        (false, _) => Ok(specimen.map(Path::to_path_buf)),
-        (true, None) => Ok(None),
-        (true, Some(preparation)) => evaluator
-            .evaluate(&format!("{}_specimen", effect.name()), &preparation, None)
-            .map(|e| e.specimen)
-            .map_err(|e| format!("{e:#}")),
-    };
-    let corrected = current.on_baseline_specimen && !effect.needs_new_specimen();
-    let mut runs = Vec::new();
-    let mut failure = None;
-    fit::fit(lo, hi, effect.scale(), |strength| {
-        let run = match &specimen {
-            Ok(specimen) => {
-                let label = format!("{}_{strength:.4e}", effect.name());
-                evaluator.evaluate(&label, &effect.overrides(model, strength), specimen.as_deref())
-            }
-            Err(why) => Err(anyhow::anyhow!("its specimen could not be prepared: {why}")),
-        };
-        let run = run.map_err(|e| failure = Some(format!("{e:#}"))).ok();
-        let error = run.as_ref().map(|e| noise.objective.misfit(&evaluator.evidence(e), corrected));
-        runs.push((strength, run));
-        error
-    });
-    let trials = Trials { runs, failure, corrected };
-    Fitted { result: judge(evaluator, effect, model, &trials, current, noise), trials }
+    options: &DiagnoseOptions,
+) -> Analysis {
+    let nulls = null_cases(&features, layout, noise, lab, NULL_DRAWS);
+    let null_specimens = features.specimens.len().saturating_sub(1) / lab.repeats.max(1);
+    let calibration = calibrate(&nulls, features.effects.len(), layout.names().len(), options.alpha, null_specimens);
+    let reference = Reference::new(&features, |_| true);
+    let precisions = Precisions::new(&reference, lab, &features);
+    let case = evaluate(&features, &reference, &precisions, lab_features);
+    let results = (0..features.effects.len())
+        .map(|k| {
+            let tolerance = interval_tolerance(&features, layout, noise, lab, &calibration, k);
+            judge(
+                effects[k],
+                model,
+                &features.effects[k],
+                &case.effects[k],
+                k,
+                &calibration,
+                tolerance,
+                layout.names().len(),
+            )
+        })
+        .collect();
+    Analysis { features, case, calibration, results }
 }
 
-/// What an effect's `trials` show under `noise`: the best strength, its
-/// interval, the misfit reached and the verdict.
+/// One effect's result from its profile.
+#[allow(clippy::too_many_arguments)]
 fn judge(
-    evaluator: &Evaluator,
     effect: &dyn Effect,
     model: &crate::scenario::LoadedScenario,
-    trials: &Trials,
-    current: &Current,
-    noise: &NoiseFloor,
+    e: &statistic::EffectFeatures,
+    stat: &EffectStat,
+    k: usize,
+    calibration: &Calibration,
+    tolerance: Real,
+    features: usize,
 ) -> EffectResult {
-    let (lo, hi) = effect.range(model);
-    let misfit = |e: &Evaluation| noise.objective.misfit(&evaluator.evidence(e), trials.corrected);
-    let errors = trials.runs.iter().map(|(s, e)| (*s, e.as_ref().map_or(Real::INFINITY, misfit))).collect();
-    let fit = fit::Fit::from_trials(errors, lo);
-    let reduction = misfit(current.evaluation) - fit.error;
-    // Supported: the effect lowers the misfit by more than chi-square's own
-    // fluctuation (floor - 1), a test of the nested model; the current model
-    // need not fail the floor first, since a mean over many features can hide
-    // one feature's clear miss (a pre-peak stiffness 50 % low).
-    let supported = fit.error.is_finite() && reduction > noise.floor - 1.0;
-    let verdict = match (&trials.failure, fit.error.is_finite()) {
-        (Some(why), false) => format!("could not be evaluated: {why}"),
-        _ if supported => "supported".to_string(),
-        _ => "not above the noise floor".to_string(),
+    let f = features as Real;
+    let axis = e.axis;
+    let (a, b) = stat.interval(tolerance);
+    let (a, b) = (axis.from(a), axis.from(b));
+    let supported = stat.support > calibration.thresholds[k];
+    let p_value = calibration.p_value(k, stat.support);
+    let verdict = if supported {
+        format!(
+            "supported (support {:.2} > threshold {:.2}; p = {p_value:.3})",
+            stat.support, calibration.thresholds[k]
+        )
+    } else {
+        format!(
+            "not supported (support {:.2} <= threshold {:.2}; p = {p_value:.2})",
+            stat.support, calibration.thresholds[k]
+        )
     };
+    let trials = e
+        .nodes
+        .iter()
+        .map(|(x, _)| (axis.from(*x), stat.profile.iter().find(|p| p.0 == *x).map_or(Real::NAN, |p| p.1 / f)))
+        .collect();
     EffectResult {
-        name: effect.name().to_string(),
+        name: e.name.clone(),
         signature: effect.signature().to_string(),
         unit: effect.unit().to_string(),
         off: effect.off(model),
-        best: fit.best,
-        interval: fit.interval(lo, hi, effect.scale(), noise.floor - 1.0),
-        error: fit.error,
-        reduction,
+        best: axis.from(stat.best_x),
+        interval: (a.min(b), a.max(b)),
+        error: stat.chi2_min / f,
+        reduction: (stat.chi2_off - stat.chi2_min) / f,
+        support: stat.support,
+        threshold: calibration.thresholds[k],
+        p_value,
         supported,
         verdict,
-        trials: fit.trials,
+        family: e.family,
+        trials,
+        failures: e.failures.clone(),
     }
 }
 
-/// The noise under the model a supported `fitted` effect makes, where it
-/// prepares specimens of its own: from its best run and `seeds` more
-/// specimens prepared with it at that strength.
-fn model_noise(
+/// How a winner's size varies between specimens.
+struct Confirmation {
+    specimens: usize,
+    /// Per feature: the variance of the effect's shift between specimens
+    /// (trials on the baseline's specimen), or of the specimens under the
+    /// effect (trials on specimens of their own).
+    variances: Option<Vec<Real>>,
+    family: Family,
+}
+
+/// Runs the winner at `strength` on `options.model_noise_seeds` more
+/// specimens: continuing their prepared specimens where its trials continue
+/// the baseline's (the spread of its shift is how its size varies between
+/// specimens), or preparing them under it (their scatter).
+#[allow(clippy::too_many_arguments)]
+fn confirm(
     evaluator: &Evaluator,
     effect: &dyn Effect,
     model: &crate::scenario::LoadedScenario,
-    fitted: &Fitted,
-    noise: &NoiseFloor,
-    seeds: usize,
-) -> anyhow::Result<NoiseFloor> {
-    let best = fitted.best().expect("a supported fit has its best run");
-    let overrides = effect.overrides(model, fitted.result.best);
-    let label = format!("{}_", effect.name());
-    let runs = other_seeds(evaluator, &label, &overrides, model.scenario.simulation.seed, seeds)?;
-    let specimens: Vec<Evidence> = std::iter::once(best).chain(&runs).map(|e| evaluator.evidence(e)).collect();
-    noise.for_model(evaluator.rig, effect.name(), &specimens)
+    strength: Real,
+    features: &ModelFeatures,
+    k: usize,
+    applied: &Evaluation,
+    others: &[Evaluation],
+    layout: &Layout,
+    options: &DiagnoseOptions,
+) -> anyhow::Result<Confirmation> {
+    let family = features.effects[k].family;
+    let m = options.model_noise_seeds.min(others.len());
+    let feat = |e: &Evaluation| layout.sample(&e.curves).and_then(|s| layout.features(&s));
+    let overrides = effect.overrides(model, strength);
+    let mut rows: Vec<Vec<Real>> = Vec::new();
+    if let Some(f) = feat(applied) {
+        rows.push(match family {
+            Family::Corrected { .. } => f.iter().zip(&features.current).map(|(a, b)| a - b).collect(),
+            Family::AsIs => f,
+        });
+    }
+    let label = format!("{}_confirm_", effect.name());
+    let runs: Vec<(Evaluation, Option<&Evaluation>)> = match (family, trial_specimen(effect, model)) {
+        (Family::Corrected { .. }, TrialSpecimen::Baseline) => {
+            use rayon::prelude::*;
+            others[..m]
+                .par_iter()
+                .map(|o| Ok((evaluator.evaluate(&label, &overrides, o.specimen.as_deref())?, Some(o))))
+                .collect::<anyhow::Result<Vec<_>>>()?
+        }
+        _ => {
+            let seed = model.scenario.simulation.seed;
+            other_seeds(evaluator, &label, &overrides, seed, m)?.into_iter().map(|e| (e, None)).collect()
+        }
+    };
+    for (run, at_off) in &runs {
+        let Some(f) = feat(run) else { continue };
+        match (family, at_off.and_then(|o| feat(o))) {
+            (Family::Corrected { .. }, Some(off)) => rows.push(f.iter().zip(&off).map(|(a, b)| a - b).collect()),
+            (Family::AsIs, _) => rows.push(f),
+            _ => {}
+        }
+    }
+    let variances = (rows.len() >= 3).then(|| {
+        let refs: Vec<&[Real]> = rows.iter().map(|r| r.as_slice()).collect();
+        let mean = linalg::mean_of(&refs);
+        (0..mean.len())
+            .map(|i| rows.iter().map(|r| (r[i] - mean[i]).powi(2)).sum::<Real>() / (rows.len() - 1) as Real)
+            .collect()
+    });
+    Ok(Confirmation { specimens: runs.len(), variances, family })
 }
 
-/// The variant `overrides` on `count` new specimens, seeds `seed + 1`
-/// onwards, in parallel (labelled `{label}seed{n}`).
-fn other_seeds(
-    evaluator: &Evaluator,
-    label: &str,
-    overrides: &[String],
-    seed: u64,
-    count: usize,
-) -> anyhow::Result<Vec<Evaluation>> {
-    (1..=count as u64)
-        .into_par_iter()
-        .map(|k| {
-            let set: Vec<String> = overrides.iter().cloned().chain([format!("simulation.seed={}", seed + k)]).collect();
-            evaluator.evaluate(&format!("{label}seed{}", seed + k), &set, None)
+/// A winner judged again on its applied run, with its confirmed scatter.
+struct Rejudged {
+    misfit: Real,
+    prediction: Sampled,
+}
+
+/// The applied run's misfit against the lab (its prediction corrected like
+/// its trials), with the variance its confirmation measured added.
+fn rejudge(
+    a: &Analysis,
+    k: usize,
+    run: &Evaluation,
+    layout: &Layout,
+    lab: &LabVariance,
+    lab_features: &[Real],
+    confirmation: &Confirmation,
+) -> Rejudged {
+    let features = &a.features;
+    let mut reference = Reference::new(features, |_| true);
+    let mut lab = lab.clone();
+    match (confirmation.family, &confirmation.variances) {
+        (Family::Corrected { .. }, Some(v)) => lab.interaction = Some(Matrix::diagonal(v)),
+        (Family::AsIs, Some(v)) => reference.specimen_cov = reference.specimen_cov.with_variances_at_least(v),
+        _ => {}
+    }
+    let precisions = Precisions::new(&reference, &lab, features);
+    let sampled = layout.sample(&run.curves);
+    let run_features = sampled.as_ref().and_then(|s| layout.features(s));
+    let family = features.effects[k].family;
+    let f = layout.names().len() as Real;
+    let misfit = run_features.map_or(Real::INFINITY, |rf| {
+        let prediction: Vec<Real> = match family {
+            Family::Corrected { .. } => rf.iter().zip(&reference.offset).map(|(x, o)| x - o).collect(),
+            Family::AsIs => rf,
+        };
+        let d: Vec<Real> = prediction.iter().zip(lab_features).map(|(p, l)| p - l).collect();
+        precisions.of(family).quadratic(&d) / f
+    });
+    let mean = mean_sampled(&features.samples);
+    let prediction = match (sampled, family) {
+        (Some(s), Family::Corrected { .. }) => corrected_curve(&s, &features.samples[0], &mean),
+        (Some(s), Family::AsIs) => s,
+        (None, _) => mean,
+    };
+    Rejudged { misfit, prediction }
+}
+
+/// A run on the baseline's specimen moved to the specimens' mean:
+/// `run - (baseline - mean)`, sample by sample.
+fn corrected_curve(run: &Sampled, baseline: &Sampled, mean: &Sampled) -> Sampled {
+    let fix =
+        |r: &[Real], b: &[Real], m: &[Real]| r.iter().zip(b).zip(m).map(|((r, b), m)| r - b + m).collect::<Vec<_>>();
+    Sampled {
+        blocks: run
+            .blocks
+            .iter()
+            .zip(&baseline.blocks)
+            .zip(&mean.blocks)
+            .map(|((r, b), m)| features::SampledBlock {
+                y: fix(&r.y, &b.y, &m.y),
+                v: match (&r.v, &b.v, &m.v) {
+                    (Some(r), Some(b), Some(m)) => Some(fix(r, b, m)),
+                    _ => None,
+                },
+            })
+            .collect(),
+    }
+}
+
+/// With several effects applied, each refitted with the others at their
+/// strengths (an early winner may have taken over part of a later one's
+/// work), kept where it lowers the misfit.
+#[allow(clippy::too_many_arguments)]
+fn refit(
+    evaluator: &mut Evaluator,
+    user_base: &[String],
+    applied: &mut [Applied],
+    registered: &[Box<dyn Effect>],
+    layout: &Layout,
+    lab_features: &[Real],
+    others: &[Evaluation],
+    specimens: &[&Evaluation],
+) -> anyhow::Result<Vec<EffectResult>> {
+    let mut out = Vec::new();
+    for k in 0..applied.len() {
+        let with_others: Vec<String> =
+            applied.iter().enumerate().filter(|&(j, _)| j != k).flat_map(|(_, a)| a.overrides.clone()).collect();
+        evaluator.base = user_base.iter().cloned().chain(with_others).collect();
+        let model = evaluator.scenario(&[])?;
+        let effect = registered.iter().find(|e| e.name() == applied[k].name).expect("a registered effect").as_ref();
+        let base_specimen = specimens[0].specimen.clone();
+        let start = evaluator.evaluate("refit_base", &[], base_specimen.as_deref())?;
+        let runs: ModelRuns = run_round(evaluator, &model, start, others.to_vec(), 0, &[effect])?;
+        let features = ModelFeatures::new(layout, &runs, specimens)?;
+        let reference = Reference::new(&features, |_| true);
+        let lab = LabVariance {
+            repeats: layout.lab().len(),
+            noise_cov: Matrix::zeros(layout.names().len()),
+            specimen_factor: 1.0,
+            extra_model_specimens: 0,
+            interaction: None,
+        };
+        let precisions = Precisions::new(&reference, &lab, &features);
+        let case = evaluate(&features, &reference, &precisions, lab_features);
+        let stat = &case.effects[0];
+        let e = &features.effects[0];
+        let f = layout.names().len() as Real;
+        let best = e.axis.from(stat.best_x);
+        let (lo, hi) = stat.interval(calibration::chi2_quantile(1.0, 0.95));
+        let (lo, hi) = (e.axis.from(lo), e.axis.from(hi));
+        let improved = stat.chi2_min < stat.chi2_at(e.axis.to(applied[k].strength));
+        let verdict = if improved {
+            format!("refitted with the others on: {best:.4} instead of {:.4}", applied[k].strength)
+        } else {
+            format!("refit no better: {:.4} kept", applied[k].strength)
+        };
+        let trials = e
+            .nodes
+            .iter()
+            .map(|(x, _)| (e.axis.from(*x), stat.profile.iter().find(|p| p.0 == *x).map_or(Real::NAN, |p| p.1 / f)))
+            .collect();
+        if improved {
+            applied[k].strength = best;
+            applied[k].interval = (lo.min(hi), lo.max(hi));
+            applied[k].overrides = effect.overrides(&model, best);
+        }
+        out.push(EffectResult {
+            name: e.name.clone(),
+            signature: effect.signature().to_string(),
+            unit: effect.unit().to_string(),
+            off: effect.off(&model),
+            best,
+            interval: (lo.min(hi), lo.max(hi)),
+            error: stat.chi2_min / f,
+            reduction: (stat.chi2_off - stat.chi2_min) / f,
+            support: stat.support,
+            threshold: Real::NAN,
+            p_value: Real::NAN,
+            supported: improved,
+            verdict,
+            family: e.family,
+            trials,
+            failures: e.failures.clone(),
+        });
+    }
+    evaluator.base = user_base.iter().cloned().chain(applied.iter().flat_map(|a| a.overrides.clone())).collect();
+    Ok(out)
+}
+
+/// For a round without a winner: the remedies for the effect in question:
+/// the first-ranked where the data lean to it (brought to detect the
+/// strength it was fitted at), else the effect the rig sees least (brought
+/// to half its range).
+fn settle(
+    power: &PowerInputs,
+    a: &Analysis,
+    ranking: &[EffectResult],
+    limits: &[EffectPower],
+    family_p: Real,
+) -> Vec<RemedyLimit> {
+    let index = |name: &str| a.features.effects.iter().position(|e| e.name == name);
+    if family_p < calibration::LEAN_P
+        && let Some(first) = ranking.first()
+        && let Some(k) = index(&first.name)
+    {
+        let fraction = a.features.effects[k].axis.fraction(first.best);
+        if fraction != 0.0 {
+            return power.remedies(
+                k,
+                fraction.signum() * a.features.effects[k].axis.sides().iter().map(|s| s.abs()).fold(0.0, Real::max),
+                fraction.abs(),
+            );
+        }
+    }
+    let weakest = limits.iter().enumerate().max_by(|x, y| x.1.worst().total_cmp(&y.1.worst()));
+    match weakest {
+        Some((k, p)) if p.worst() > verdict::WEAK_LIMIT => {
+            let side =
+                p.sides.iter().max_by(|x, y| x.size().total_cmp(&y.size())).map_or(1.0, |s| s.direction * s.reach);
+            power.remedies(k, side, verdict::WEAK_LIMIT)
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// The remedies in words: the one that settles it, or the best tried.
+fn remedy_sentence(remedies: &[RemedyLimit]) -> Option<String> {
+    let last = remedies.last()?;
+    let all: Vec<String> = remedies
+        .iter()
+        .map(|r| {
+            format!(
+                "{}: {}",
+                r.words,
+                r.fraction.map_or("not detected".to_string(), |f| format!("{:.0} %", 100.0 * f.abs()))
+            )
         })
-        .collect()
+        .collect();
+    Some(format!(
+        "what would settle it: {} (detection limits tried, as a fraction of the range: {})",
+        last.words,
+        all.join(", ")
+    ))
+}
+
+/// The prediction curves for the report.
+fn predictions(layout: &Layout, samples: &[Sampled], applied: Option<Sampled>) -> Predictions {
+    let baseline = mean_sampled(samples);
+    let baseline_sd = (0..baseline.blocks.len())
+        .map(|b| {
+            let m = &baseline.blocks[b].y;
+            (0..m.len())
+                .map(|i| {
+                    let v = samples.iter().map(|s| (s.blocks[b].y[i] - m[i]).powi(2)).sum::<Real>()
+                        / (samples.len().max(2) - 1) as Real;
+                    v.sqrt()
+                })
+                .collect()
+        })
+        .collect();
+    let (mut labels, mut columns, mut x) = (Vec::new(), Vec::new(), Vec::new());
+    for (label, column, xs) in layout.blocks() {
+        labels.push(label.to_string());
+        columns.push(column.to_string());
+        x.push(xs.to_vec());
+    }
+    Predictions { labels, columns, x, lab: mean_sampled(layout.lab()), baseline, baseline_sd, applied }
+}
+
+/// Main-curve NRMSE of `prediction` against `lab`, the mean over curve keys
+/// (RMSE over the lab curve's range).
+fn nrmse_of(prediction: &Sampled, lab: &Sampled) -> Real {
+    let values: Vec<Real> = prediction
+        .blocks
+        .iter()
+        .zip(&lab.blocks)
+        .filter_map(|(p, l)| crate::compare::metrics::nrmse(&p.y, &l.y))
+        .collect();
+    values.iter().sum::<Real>() / values.len().max(1) as Real
 }
 
 /// The phase errors of every curve, in words.
 pub fn describe(comparison: &Comparison) -> String {
     comparison.curves.iter().map(|c| c.summary.clone()).collect::<Vec<_>>().join("; ")
-}
-
-fn conclude(applied: &[Applied], baseline: Real, last: Real, noise: &NoiseFloor) -> String {
-    // Misfits: noise-weighted (see `objective`).
-    let names = applied.iter().map(|a| format!("{} = {:.3}", a.name, a.strength)).collect::<Vec<_>>().join(", ");
-    match (applied.is_empty(), last <= noise.floor) {
-        (true, true) => format!(
-            "the model agrees with the measurements within the noise floor ({:.3} <= {:.3}): no effect is needed",
-            baseline, noise.floor
-        ),
-        (true, false) => format!(
-            "unexplained: the error {baseline:.3} is above the noise floor {:.3}, but no registered effect lowers it by more than the floor; the data carry something the registry lacks (see where it fails)",
-            noise.floor
-        ),
-        (false, true) => format!(
-            "explained by {names}: the error fell from {baseline:.3} to {last:.3}, within the noise floor {:.3}",
-            noise.floor
-        ),
-        (false, false) => format!(
-            "partly explained by {names}: the error fell from {baseline:.3} to {last:.3}, still above the noise floor {:.3}; something else is missing",
-            noise.floor
-        ),
-    }
-}
-
-/// Where `diagnose` writes its runs by default.
-pub fn default_work_dir(out: &std::path::Path) -> PathBuf {
-    out.join("runs")
 }

@@ -1,129 +1,144 @@
-//! The noise floor: how small a misfit a correct model can reach, given that
-//! the model's specimen is not the lab's and the measurements are noisy.
-//! The baseline's specimen and those of other seeds, compared pairwise (each
-//! with each: n specimens give n (n - 1) / 2 differences), give each
-//! feature's specimen-to-specimen scatter, and compared with the lab, the
-//! model's mean over specimens; the measurements' scatter about their local
-//! mean adds to it.
+//! The measurements' own noise: its size, read off the measured curves, and
+//! what it does to the features, by a parametric bootstrap (the model's mean
+//! curve plus noise of that size, many times over, through the same feature
+//! windows). Specimen scatter is the other part of the variance; see
+//! `statistic`.
 
-use super::objective::{Evidence, Objective};
-use crate::compare::{self, Curve, MeasuredData, RigKind};
+use super::features::{Layout, Sampled};
+use super::linalg::{Matrix, mean_of};
 use crate::math::Real;
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
 use serde::Serialize;
 
-#[derive(Debug, Clone, Serialize)]
-pub struct NoiseFloor {
-    /// Headline error of each pair of specimens (same model, other packings).
-    pub specimen_errors: Vec<Real>,
-    /// NRMSE of the measurements' scatter about their own local mean.
-    pub measurement_noise: Real,
-    /// Each feature's scatter, and the misfit a correct model stays below.
-    pub objective: Objective,
-    pub floor: Real,
-    /// Where a fitted model prepares specimens of its own, their scatter
-    /// (see `for_model`).
-    pub model_specimens: Option<ModelSpecimens>,
+/// Bootstrap draws for the noise covariance.
+const BOOTSTRAP_DRAWS: usize = 200;
+
+/// The standard deviation of the measurement noise of each block's main
+/// channel and vertical displacement, in their units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeasurementNoise {
+    pub main: Vec<Real>,
+    pub vertical: Vec<Option<Real>>,
 }
 
-/// The specimens of a fitted model that the scatter of runs taken as they
-/// are was re-estimated from.
-#[derive(Debug, Clone, Serialize)]
-pub struct ModelSpecimens {
-    /// The applied effect that made the model.
-    pub effect: String,
-    pub specimens: usize,
-    /// Headline error of each pair of its specimens.
-    pub specimen_errors: Vec<Real>,
-}
+impl MeasurementNoise {
+    /// Read off the lab's repeats against the model's mean curve: the
+    /// difference of the two is smooth but for the noise, and the residual
+    /// of each of its samples from the line through its neighbours (Gasser,
+    /// Sroka & Jennen-Steinmetz 1986, normalised to the noise's variance)
+    /// measures the noise whatever the curve's shape; its median absolute
+    /// value (x 1.4826) keeps a kink at the peak from counting as noise.
+    pub fn estimate(layout: &Layout, model_mean: &Sampled) -> MeasurementNoise {
+        let mut main = Vec::new();
+        let mut vertical = Vec::new();
+        for (b, (_, _, x)) in layout.blocks().enumerate() {
+            let residuals = |get: &dyn Fn(&Sampled) -> Option<&Vec<Real>>| -> Option<Real> {
+                let model = get(model_mean)?;
+                let mut all = Vec::new();
+                for lab in layout.lab() {
+                    let y = get(lab)?;
+                    let d: Vec<Real> = y.iter().zip(model).map(|(a, b)| a - b).collect();
+                    all.extend(pseudo_residuals(x, &d));
+                }
+                Some(robust_sd(&mut all))
+            };
+            main.push(residuals(&|s| Some(&s.blocks[b].y)).unwrap_or(0.0));
+            vertical.push(residuals(&|s| s.blocks[b].v.as_ref()));
+        }
+        MeasurementNoise { main, vertical }
+    }
 
-/// The floor from the baseline specimen and those of other seeds, each
-/// compared with the lab (the baseline's first), and the probe run (the
-/// baseline's specimen again, laws changed imperceptibly).
-pub fn noise_floor(
-    rig: RigKind,
-    specimens: &[Evidence],
-    probe: Option<&Evidence>,
-    measured: &MeasuredData,
-) -> anyhow::Result<NoiseFloor> {
-    let pairs = pairwise(rig, specimens)?;
-    let measurement_noise = scatter(rig, measured);
-    let evidence: Vec<Evidence> = pairs.iter().map(|p| p.evidence(rig)).collect();
-    let objective = Objective::from_specimens(&evidence, specimens, probe, measurement_noise);
-    Ok(NoiseFloor {
-        specimen_errors: pairs.iter().map(|p| p.comparison.headline_error()).collect(),
-        measurement_noise,
-        floor: objective.floor(),
-        objective,
-        model_specimens: None,
-    })
-}
+    /// `sampled` with independent Gaussian noise of this size added.
+    pub fn perturb(&self, sampled: &Sampled, rng: &mut impl rand::Rng) -> Sampled {
+        let mut out = sampled.clone();
+        for (k, block) in out.blocks.iter_mut().enumerate() {
+            add(&mut block.y, self.main[k], rng);
+            if let (Some(v), Some(sd)) = (block.v.as_mut(), self.vertical[k]) {
+                add(v, sd, rng);
+            }
+        }
+        out
+    }
 
-impl NoiseFloor {
-    /// The floor under a model that `effect` made and that prepares specimens
-    /// of its own (another shape, breakable stones): the scatter of runs
-    /// taken as they are re-estimated from that model's `specimens` and
-    /// kept where the baseline's is larger. The floor itself, a count of
-    /// features, stays.
-    pub fn for_model(&self, rig: RigKind, effect: &str, specimens: &[Evidence]) -> anyhow::Result<NoiseFloor> {
-        let pairs = pairwise(rig, specimens)?;
-        let evidence: Vec<Evidence> = pairs.iter().map(|p| p.evidence(rig)).collect();
-        let mut objective = self.objective.clone();
-        objective.widen_new_specimen_scatter(&evidence, self.measurement_noise);
-        Ok(NoiseFloor {
-            objective,
-            model_specimens: Some(ModelSpecimens {
-                effect: effect.to_string(),
-                specimens: specimens.len(),
-                specimen_errors: pairs.iter().map(|p| p.comparison.headline_error()).collect(),
-            }),
-            ..self.clone()
-        })
+    /// The covariance the noise gives the features of one measured curve:
+    /// `model_mean` perturbed [`BOOTSTRAP_DRAWS`] times (fixed seed, so a
+    /// diagnosis is reproducible).
+    pub fn feature_covariance(&self, layout: &Layout, model_mean: &Sampled) -> Matrix {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x0b00_7573);
+        let draws: Vec<Vec<Real>> =
+            (0..BOOTSTRAP_DRAWS).filter_map(|_| layout.features(&self.perturb(model_mean, &mut rng))).collect();
+        let dim = layout.names().len();
+        if draws.len() < 3 {
+            return Matrix::zeros(dim);
+        }
+        let refs: Vec<&[Real]> = draws.iter().map(|d| d.as_slice()).collect();
+        let mean = mean_of(&refs);
+        let mut cov = Matrix::zeros(dim);
+        for d in &draws {
+            for i in 0..dim {
+                for j in 0..dim {
+                    cov[(i, j)] += (d[i] - mean[i]) * (d[j] - mean[j]) / (draws.len() - 1) as Real;
+                }
+            }
+        }
+        cov
     }
 }
 
-/// Two specimens compared, the first as the other's lab.
-struct Pair<'a> {
-    comparison: compare::Comparison,
-    simulated: &'a [Curve],
-    reference: MeasuredData,
-}
-
-impl Pair<'_> {
-    fn evidence(&self, rig: RigKind) -> Evidence<'_> {
-        Evidence { rig, comparison: &self.comparison, simulated: self.simulated, measured: &self.reference }
-    }
-}
-
-/// Every pair of `specimens` (n give n (n - 1) / 2).
-fn pairwise<'a>(rig: RigKind, specimens: &[Evidence<'a>]) -> anyhow::Result<Vec<Pair<'a>>> {
-    let mut pairs = Vec::new();
-    for (i, reference) in specimens.iter().enumerate() {
-        let reference = MeasuredData::from_curves(format!("specimen {i}"), rig, reference.simulated.to_vec())?;
-        for simulated in &specimens[i + 1..] {
-            let comparison = compare::compare(rig, simulated.simulated, &reference)?;
-            pairs.push(Pair { comparison, simulated: simulated.simulated, reference: reference.clone() });
+fn add(values: &mut [Real], sd: Real, rng: &mut impl rand::Rng) {
+    if let Ok(normal) = Normal::new(0.0, sd)
+        && sd > 0.0
+    {
+        for v in values {
+            *v += normal.sample(rng);
         }
     }
-    Ok(pairs)
 }
 
-/// Mean over curves of the main channel's scatter about a three-point moving
-/// average, as a fraction of its range: for white noise of deviation s the
-/// residual has deviation s sqrt(2/3), so s = rms sqrt(3/2).
-fn scatter(rig: RigKind, measured: &MeasuredData) -> Real {
-    let values: Vec<Real> = measured
-        .curves()
-        .iter()
-        .filter_map(|c| rig.main_curve(c))
-        .filter(|m| m.y.len() >= 5)
-        .map(|m| {
-            let y = &m.y;
-            let residual2: Real = (1..y.len() - 1).map(|k| (y[k] - (y[k - 1] + y[k] + y[k + 1]) / 3.0).powi(2)).sum();
-            let rms = (residual2 / (y.len() - 2) as Real).sqrt() * 1.5f64.sqrt();
-            let range = y.iter().cloned().fold(Real::NEG_INFINITY, Real::max)
-                - y.iter().cloned().fold(Real::INFINITY, Real::min);
-            if range > 0.0 { rms / range } else { 0.0 }
+/// Each interior sample's departure from the line through its two
+/// neighbours, scaled so that white noise of variance s^2 gives residuals of
+/// variance s^2.
+fn pseudo_residuals(x: &[Real], y: &[Real]) -> Vec<Real> {
+    (1..x.len().saturating_sub(1))
+        .filter_map(|k| {
+            let span = x[k + 1] - x[k - 1];
+            if span <= 0.0 {
+                return None;
+            }
+            let a = (x[k + 1] - x[k]) / span;
+            let b = (x[k] - x[k - 1]) / span;
+            Some((a * y[k - 1] + b * y[k + 1] - y[k]) / (a * a + b * b + 1.0).sqrt())
         })
-        .collect();
-    if values.is_empty() { 0.0 } else { values.iter().sum::<Real>() / values.len() as Real }
+        .collect()
+}
+
+/// 1.4826 x the median absolute value: the standard deviation of Gaussian
+/// values, unmoved by a few large ones.
+fn robust_sd(values: &mut [Real]) -> Real {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let mut abs: Vec<Real> = values.iter().map(|v| v.abs()).collect();
+    abs.sort_by(Real::total_cmp);
+    let m = abs.len() / 2;
+    let median = if abs.len() % 2 == 0 { 0.5 * (abs[m - 1] + abs[m]) } else { abs[m] };
+    1.4826 * median
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pseudo_residuals_measure_white_noise_on_a_curved_line() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let normal = Normal::new(0.0, 0.5).unwrap();
+        let x: Vec<Real> = (0..2000).map(|k| k as Real * 0.01).collect();
+        let y: Vec<Real> = x.iter().map(|v| 10.0 * v.sin() + normal.sample(&mut rng)).collect();
+        let mut r = pseudo_residuals(&x, &y);
+        let sd = robust_sd(&mut r);
+        // 2000 samples: the median's relative error is about 1.25 / sqrt(2000) = 3 %.
+        assert!((sd - 0.5).abs() < 0.05, "estimated {sd}, true 0.5");
+    }
 }

@@ -5,7 +5,7 @@
 
 use super::evaluate::Evaluation;
 use super::history::Entry;
-use super::{Diagnosis, EffectResult};
+use super::{Diagnosis, EffectResult, Predictions};
 use crate::compare::{Comparison, MeasuredData, RigKind};
 use crate::math::Real;
 use crate::output::plot;
@@ -35,83 +35,30 @@ pub fn write_html(
     write!(html, "<h1>{}</h1>", escape(&title))?;
     if let Some(d) = diagnosis {
         write!(html, "<p class=\"verdict\">{}</p>", escape(&d.verdict))?;
-        write!(
-            html,
-            "<p>Misfit = mean over the features (phase errors, the curve at five points) of (error / scatter)<sup>2</sup>, the scatter being how far a correct model may lie from the lab given that specimens differ; a correct model scores about 1. Runs on the baseline's specimen are corrected to the mean over the model's specimens by that specimen's offset from it where a probe run shows they stay on its trajectory (here: {}; the curves below are drawn as simulated, uncorrected). Noise floor {:.3} (features: {}; specimen pairs: {}; measurement scatter {:.4}). Baseline misfit {:.3}, final {:.3}.</p>",
-            if d.noise.objective.corrected { "corrected" } else { "not corrected, the rig drifts too far" },
-            d.noise.floor,
-            d.noise.objective.scatter.len(),
-            d.noise.specimen_errors.len(),
-            d.noise.measurement_noise,
-            d.baseline_error,
-            d.final_error
-        )?;
-        if let Some(line) = model_scatter_line(d) {
-            write!(html, "<p>{}.</p>", escape(&line))?;
+        html.push_str(&method_paragraph(d));
+        if let Some(p) = &d.predictions {
+            html.push_str(&prediction_charts(rig, p)?);
         }
+    } else {
+        html.push_str(&raw_charts(rig, measured, models)?);
     }
-    // Curves: measured points against each model variant.
-    for (k, measured_curve) in measured.curves().iter().enumerate() {
-        let Some(m) = rig.main_curve(measured_curve) else { continue };
-        let label = measured_curve.label();
-        let mut lines =
-            vec![("measured".to_string(), m.x.iter().cloned().zip(m.y.iter().cloned()).collect::<Vec<_>>())];
-        // The measured curve is the zero line: each model keeps its colour.
-        let span = m.x.first().zip(m.x.last()).map(|(&a, &b)| vec![(a, 0.0), (b, 0.0)]).unwrap_or_default();
-        let mut residuals = vec![("measured".to_string(), span)];
-        for (name, e) in models {
-            let Some(sim) =
-                e.curves.iter().find(|c| c.key().map(|key| key.value) == measured_curve.key().map(|key| key.value))
-            else {
-                continue;
-            };
-            let Some(s) = rig.main_curve(sim) else { continue };
-            lines.push((name.to_string(), s.x.iter().cloned().zip(s.y.iter().cloned()).collect()));
-            let residual: Vec<(f64, f64)> =
-                m.x.iter()
-                    .zip(&m.y)
-                    .filter_map(|(&x, &y)| crate::compare::align::interpolate(&s.x, &s.y, x).map(|v| (x, v - y)))
-                    .collect();
-            residuals.push((format!("{name} - measured"), residual));
-        }
-        let x_label = rig.independent().axis_label();
-        write!(
-            html,
-            "<h2>{}</h2><div class=\"charts\">",
-            escape(&format!("Curve {}", if label.is_empty() { (k + 1).to_string() } else { label.clone() }))
-        )?;
-        html.push_str(&svg(&format!("{} {}", m.column, label), &x_label, &m.column, &lines)?);
-        html.push_str(&svg("Residual (model - measured)", &x_label, &m.column, &residuals)?);
-        html.push_str("</div>");
-        for (name, e) in models {
-            if let Some(c) = e.comparison.curves.iter().find(|c| c.key == measured_curve.key().map(|key| key.value)) {
-                write!(
-                    html,
-                    "<h3>{} — NRMSE {:.3}</h3><table><tr><th>phase</th><th>model</th><th>measured</th><th>error</th></tr>",
-                    escape(name),
-                    c.main.nrmse.unwrap_or(0.0)
-                )?;
-                for p in &c.phases {
-                    let fraction = p.error.percent.unwrap_or(0.0) / 100.0;
-                    let class = if fraction.abs() >= FAILING { " class=\"failing\"" } else { "" };
-                    write!(
-                        html,
-                        "<tr{class}><td>{}</td><td>{:.4} {}</td><td>{:.4} {}</td><td>{}</td></tr>",
-                        escape(&p.phase),
-                        p.error.simulated,
-                        escape(&p.unit),
-                        p.error.measured,
-                        escape(&p.unit),
-                        escape(&p.words)
-                    )?;
-                }
-                html.push_str("</table>");
-            }
+    for (name, e) in models {
+        for c in &e.comparison.curves {
+            html.push_str(&phase_table(name, c)?);
         }
     }
     if let Some(d) = diagnosis {
         for (k, round) in d.rounds.iter().enumerate() {
-            write!(html, "<h2>Round {}: effects ranked (misfit before {:.3})</h2>", k + 1, round.baseline_error)?;
+            write!(
+                html,
+                "<h2>Round {}: effects ranked (misfit before {:.3}; support thresholds at a {:.0} % false-positive rate, set on {} null cases from {} specimens; family-wise p {:.3})</h2>",
+                k + 1,
+                round.baseline_error,
+                100.0 * round.calibration.alpha,
+                round.calibration.null_cases,
+                round.calibration.null_specimens,
+                round.family_p
+            )?;
             write!(html, "<p>Where it fails: {}</p>", escape(&round.where_it_fails))?;
             html.push_str(&ranking_table(&round.ranking)?);
         }
@@ -119,6 +66,7 @@ pub fn write_html(
             html.push_str("<h2>Refits, each effect with the other applied effects on</h2>");
             html.push_str(&ranking_table(&d.refits)?);
         }
+        html.push_str(&limits_table(d)?);
     }
     if !history.is_empty() {
         html.push_str("<h2>Error history</h2>");
@@ -141,15 +89,178 @@ pub fn write_html(
     Ok(())
 }
 
+/// How the verdict was reached, in one paragraph.
+fn method_paragraph(d: &Diagnosis) -> String {
+    let s = &d.scatter;
+    let c = d.rounds.first().map(|r| &r.calibration);
+    format!(
+        "<p>Misfit = chi<sup>2</sup> / F over F = {} windowed features (phases and the curves at points of their range), \
+         with their covariance: the scatter of {} model specimens (shrinkage weight {:.2}), how far a what-if run drifts \
+         from the baseline's specimen ({}), {} lab repeat(s) and the measurement noise read off the lab curves \
+         (standard deviation {}). The model's prediction is its specimens' mean; the curves below are that mean \
+         (band: one standard deviation of single specimens) and, with effects on, the applied run moved to the mean \
+         by the baseline specimen's offset. A correct model's misfit stays below the floor {:.3} in 99 % of {} null \
+         cases; an effect is supported where its support (the fall of chi<sup>2</sup> to its best strength, with the \
+         feature that matters most left out) exceeds its threshold, set at a {:.0} % false-positive rate. \
+         Baseline misfit {:.3}, final {:.3}; main-curve NRMSE {:.3} -> {:.3}. Runs: {} made, {} found in the cache.</p>",
+        s.features.len(),
+        s.specimens,
+        s.shrinkage,
+        s.drift.map_or("not probed".to_string(), |r| format!("{r:.3} of the specimen variance")),
+        s.lab_repeats,
+        s.measurement_noise.main.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join(", "),
+        d.floor,
+        c.map_or(0, |c| c.null_cases),
+        100.0 * c.map_or(0.05, |c| c.alpha),
+        d.baseline_error,
+        d.final_error,
+        d.nrmse.0,
+        d.nrmse.1,
+        d.runs.made,
+        d.runs.reused
+    )
+}
+
+/// Measured against the model's prediction, curve key by curve key.
+fn prediction_charts(rig: RigKind, p: &Predictions) -> anyhow::Result<String> {
+    let mut html = String::new();
+    let x_label = rig.independent().axis_label();
+    for b in 0..p.x.len() {
+        let x = &p.x[b];
+        let line = |y: &[f64]| x.iter().cloned().zip(y.iter().cloned()).collect::<Vec<_>>();
+        let mean = &p.baseline.blocks[b].y;
+        let band = |sign: f64| mean.iter().zip(&p.baseline_sd[b]).map(|(m, s)| m + sign * s).collect::<Vec<_>>();
+        let mut lines = vec![
+            ("measured".to_string(), line(&p.lab.blocks[b].y)),
+            ("model (specimens' mean)".to_string(), line(mean)),
+            ("mean + 1 sd".to_string(), line(&band(1.0))),
+            ("mean - 1 sd".to_string(), line(&band(-1.0))),
+        ];
+        let mut residuals = vec![("model - measured".to_string(), line(&diff(mean, &p.lab.blocks[b].y)))];
+        if let Some(a) = &p.applied {
+            lines.push(("with the applied effects".to_string(), line(&a.blocks[b].y)));
+            residuals.push(("with effects - measured".to_string(), line(&diff(&a.blocks[b].y, &p.lab.blocks[b].y))));
+        }
+        let label = if p.labels[b].is_empty() { format!("Curve {}", b + 1) } else { format!("Curve {}", p.labels[b]) };
+        write!(html, "<h2>{}</h2><div class=\"charts\">", escape(&label))?;
+        html.push_str(&svg(&format!("{} {}", p.columns[b], p.labels[b]), &x_label, &p.columns[b], &lines)?);
+        html.push_str(&svg("Residual (model - measured)", &x_label, &p.columns[b], &residuals)?);
+        html.push_str("</div>");
+    }
+    Ok(html)
+}
+
+fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x - y).collect()
+}
+
+/// Measured points against each run as simulated (`compare`).
+fn raw_charts(rig: RigKind, measured: &MeasuredData, models: &[(&str, &Evaluation)]) -> anyhow::Result<String> {
+    let mut html = String::new();
+    for (k, measured_curve) in measured.curves().iter().enumerate() {
+        let Some(m) = rig.main_curve(measured_curve) else { continue };
+        let label = measured_curve.label();
+        let mut lines =
+            vec![("measured".to_string(), m.x.iter().cloned().zip(m.y.iter().cloned()).collect::<Vec<_>>())];
+        let span = m.x.first().zip(m.x.last()).map(|(&a, &b)| vec![(a, 0.0), (b, 0.0)]).unwrap_or_default();
+        let mut residuals = vec![("measured".to_string(), span)];
+        for (name, e) in models {
+            let key = measured_curve.key().map(|key| key.value);
+            let Some(sim) = e.curves.iter().find(|c| c.key().map(|k| k.value) == key) else { continue };
+            let Some(s) = rig.main_curve(sim) else { continue };
+            lines.push((name.to_string(), s.x.iter().cloned().zip(s.y.iter().cloned()).collect()));
+            let residual: Vec<(f64, f64)> =
+                m.x.iter()
+                    .zip(&m.y)
+                    .filter_map(|(&x, &y)| crate::compare::align::interpolate(&s.x, &s.y, x).map(|v| (x, v - y)))
+                    .collect();
+            residuals.push((format!("{name} - measured"), residual));
+        }
+        let x_label = rig.independent().axis_label();
+        write!(
+            html,
+            "<h2>{}</h2><div class=\"charts\">",
+            escape(&format!("Curve {}", if label.is_empty() { (k + 1).to_string() } else { label.clone() }))
+        )?;
+        html.push_str(&svg(&format!("{} {}", m.column, label), &x_label, &m.column, &lines)?);
+        html.push_str(&svg("Residual (model - measured)", &x_label, &m.column, &residuals)?);
+        html.push_str("</div>");
+    }
+    Ok(html)
+}
+
+/// One run's phase errors against one measured curve.
+fn phase_table(name: &str, c: &crate::compare::CurveComparison) -> anyhow::Result<String> {
+    let mut html = String::new();
+    write!(
+        html,
+        "<h3>{} {} (as simulated) — NRMSE {:.3}</h3><table><tr><th>phase</th><th>model</th><th>measured</th><th>error</th></tr>",
+        escape(name),
+        escape(&c.label),
+        c.main.nrmse.unwrap_or(0.0)
+    )?;
+    for p in &c.phases {
+        let fraction = p.error.percent.unwrap_or(0.0) / 100.0;
+        let class = if fraction.abs() >= FAILING { " class=\"failing\"" } else { "" };
+        write!(
+            html,
+            "<tr{class}><td>{}</td><td>{:.4} {}</td><td>{:.4} {}</td><td>{}</td></tr>",
+            escape(&p.phase),
+            p.error.simulated,
+            escape(&p.unit),
+            p.error.measured,
+            escape(&p.unit),
+            escape(&p.words)
+        )?;
+    }
+    html.push_str("</table>");
+    Ok(html)
+}
+
+/// Each effect's detection limits, and the remedies tried.
+fn limits_table(d: &Diagnosis) -> anyhow::Result<String> {
+    let mut html = String::from(
+        "<h2>What this rig can tell</h2><p>Detection limit: the smallest strength at which an effect is ranked first and supported in 90 % of simulated cases (the model's own specimens, measured with the lab's noise, shifted by what the effect does), as a fraction of its plausible range from its present value.</p><table><tr><th>effect</th><th>side</th><th>limit (fraction of range)</th><th>limit (strength)</th></tr>",
+    );
+    for p in &d.limits {
+        for s in &p.sides {
+            write!(
+                html,
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                escape(&p.name),
+                if s.direction > 0.0 { "above" } else { "below" },
+                s.fraction.map_or(format!("beyond the range ({:.2})", s.reach), |f| format!("{:.3}", f.abs())),
+                s.strength.map_or("-".to_string(), |v| format!("{v:.4} {}", escape(&p.unit)))
+            )?;
+        }
+    }
+    html.push_str("</table>");
+    if !d.remedies.is_empty() {
+        html.push_str(
+            "<h3>What would settle it</h3><table><tr><th>remedy</th><th>detection limit (fraction of range)</th></tr>",
+        );
+        for r in &d.remedies {
+            write!(
+                html,
+                "<tr><td>{}</td><td>{}</td></tr>",
+                escape(&r.words),
+                r.fraction.map_or("not detected".to_string(), |f| format!("{:.3}", f.abs()))
+            )?;
+        }
+        html.push_str("</table>");
+    }
+    Ok(html)
+}
+
 fn ranking_table(rows: &[EffectResult]) -> anyhow::Result<String> {
     let mut html = String::from(
-        "<table><tr><th>effect</th><th>best strength</th><th>consistent with the data</th><th>off</th><th>misfit</th><th>reduction</th><th>verdict</th><th>signature</th></tr>",
+        "<table><tr><th>effect</th><th>best strength</th><th>consistent with the data</th><th>off</th><th>misfit</th><th>reduction</th><th>support</th><th>threshold</th><th>p</th><th>verdict</th><th>signature</th></tr>",
     );
     for r in rows {
         let class = if r.supported { " class=\"supported\"" } else { "" };
         write!(
             html,
-            "<tr{class}><td>{}</td><td>{:.4} {}</td><td>{:.4} to {:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:+.4}</td><td>{}</td><td>{}</td></tr>",
+            "<tr{class}><td>{}</td><td>{:.4} {}</td><td>{:.4} to {:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:+.4}</td><td>{:.2}</td><td>{:.2}</td><td>{:.3}</td><td>{}</td><td>{}</td></tr>",
             escape(&r.name),
             r.best,
             escape(&r.unit),
@@ -158,6 +269,9 @@ fn ranking_table(rows: &[EffectResult]) -> anyhow::Result<String> {
             r.off,
             r.error,
             r.reduction,
+            r.support,
+            r.threshold,
+            r.p_value,
             escape(&r.verdict),
             escape(&r.signature)
         )?;
@@ -195,65 +309,64 @@ pub fn comparison_text(comparison: &Comparison) -> String {
     comparison.to_text()
 }
 
-/// How the scatter of runs on specimens of their own was re-estimated under
-/// a fitted model, in words (None where it was not).
-fn model_scatter_line(d: &Diagnosis) -> Option<String> {
-    let m = d.noise.model_specimens.as_ref()?;
-    Some(format!(
-        "{} prepares specimens of its own: the scatter of such runs was re-estimated from {} of them ({} pairs, kept where the baseline's is larger)",
-        m.effect,
-        m.specimens,
-        m.specimen_errors.len()
-    ))
-}
-
 /// The diagnosis in the terminal.
 pub fn diagnosis_text(d: &Diagnosis) -> String {
     let mut out = String::new();
+    let s = &d.scatter;
     let _ = writeln!(
         out,
-        "baseline misfit {:.3}; noise floor {:.3} (feature scatter {:?}, measurement scatter {:.4})",
-        d.baseline_error, d.noise.floor, d.noise.objective.scatter, d.noise.measurement_noise
+        "baseline misfit {:.3}; floor {:.3}; {} features, {} specimens (shrinkage {:.2}), drift {}, {} lab repeat(s), measurement noise {:?}",
+        d.baseline_error,
+        d.floor,
+        s.features.len(),
+        s.specimens,
+        s.shrinkage,
+        s.drift.map_or("not probed".to_string(), |r| format!("{r:.3}")),
+        s.lab_repeats,
+        s.measurement_noise.main
     );
-    let _ = writeln!(
-        out,
-        "what-if drift on the baseline's specimen: {} ({})",
-        d.noise.objective.drift.map_or("not probed".to_string(), |r| format!("{r:.3} of the specimen variance")),
-        if d.noise.objective.corrected {
-            "runs on it are corrected to the specimens' mean"
-        } else {
-            "too large to correct by: runs are taken as they are"
-        }
-    );
-    if let Some(line) = model_scatter_line(d) {
-        let _ = writeln!(out, "{line}");
-    }
     for (k, round) in d.rounds.iter().enumerate() {
         let _ = writeln!(
             out,
-            "round {} (misfit {:.3}): where it fails: {}",
+            "round {} (misfit {:.3}; {} null cases, false-positive rate {:.0} %, family-wise p {:.3}): where it fails: {}",
             k + 1,
             round.baseline_error,
+            round.calibration.null_cases,
+            100.0 * round.calibration.alpha,
+            round.family_p,
             round.where_it_fails
         );
         for r in &round.ranking {
-            let _ = writeln!(
-                out,
-                "  {:<24} best {:>10.4} {:<12} ({:.4} to {:.4}) misfit {:.3} (reduction {:+.3}): {}",
-                r.name, r.best, r.unit, r.interval.0, r.interval.1, r.error, r.reduction, r.verdict
-            );
+            let _ = writeln!(out, "  {}", effect_line(r));
         }
     }
     if !d.refits.is_empty() {
         let _ = writeln!(out, "refits, each with the other applied effects on:");
     }
     for r in &d.refits {
-        let _ = writeln!(
-            out,
-            "  {:<24} best {:>10.4} {:<12} ({:.4} to {:.4}) misfit {:.3}: {}",
-            r.name, r.best, r.unit, r.interval.0, r.interval.1, r.error, r.verdict
-        );
+        let _ = writeln!(out, "  {}", effect_line(r));
     }
+    let limits: Vec<String> = d
+        .limits
+        .iter()
+        .map(|p| {
+            let sides: Vec<String> = p
+                .sides
+                .iter()
+                .map(|s| s.fraction.map_or("beyond the range".to_string(), |f| format!("{:+.3}", f)))
+                .collect();
+            format!("{} {}", p.name, sides.join("/"))
+        })
+        .collect();
+    let _ = writeln!(out, "detection limits (fraction of range): {}", limits.join(", "));
+    let _ = writeln!(out, "runs: {} made, {} found in the cache", d.runs.made, d.runs.reused);
     let _ = writeln!(out, "{}", d.verdict);
     out
+}
+
+fn effect_line(r: &EffectResult) -> String {
+    format!(
+        "{:<24} best {:>10.4} {:<12} ({:.4} to {:.4}) misfit {:.3} (reduction {:+.3}, support {:.2} / {:.2}): {}",
+        r.name, r.best, r.unit, r.interval.0, r.interval.1, r.error, r.reduction, r.support, r.threshold, r.verdict
+    )
 }

@@ -1,0 +1,428 @@
+//! Calibration by simulation, from the model's own specimens: null cases
+//! (another specimen of the same model, measured with noise of the lab's
+//! size) set the support threshold at a stated false-positive rate and the
+//! floor a correct model's misfit stays below; simulated effects (a null
+//! case shifted by what an effect does to the model's features) give the
+//! power, the detection limit of each effect, and the interval's width.
+//!
+//! A null case leaves its specimens out of the model's mean and scatter and
+//! goes through the same statistics as the lab, on the same trial runs, so
+//! the calibration holds for exactly these runs, these features and this
+//! noise. What it cannot see: how an effect's size varies from specimen to
+//! specimen (a simulated effect shifts every specimen alike), which the
+//! winner's own specimens measure afterwards (see `mod`).
+
+use super::features::{Layout, Sampled, SampledBlock, mean_sampled};
+use super::noise::MeasurementNoise;
+use super::statistic::{CaseStat, Family, LabVariance, ModelFeatures, Precisions, Reference, evaluate};
+use crate::math::Real;
+use rand::SeedableRng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Noise draws per null specimen.
+pub const NULL_DRAWS: usize = 8;
+/// Noise draws per specimen in a power estimate.
+const POWER_DRAWS: usize = 2;
+/// Power at which an effect counts as detected.
+pub const DETECTION_POWER: Real = 0.9;
+/// Quantile of a correct model's misfit taken as the floor.
+const FLOOR_QUANTILE: Real = 0.99;
+/// The chi-square (1 degree of freedom) 95 % quantile: the least interval
+/// tolerance, that of a correctly specified one-parameter fit.
+const CHI2_1_95: Real = 3.841;
+/// Bisection steps on a detection limit (1/64 of a side).
+const LIMIT_STEPS: usize = 6;
+/// The data lean to an effect when its support is beyond what this share
+/// of null cases reach (family-wise): above the null median, the data are
+/// more like an effect than like most correct models.
+pub const LEAN_P: Real = 0.5;
+
+/// What the null cases give.
+#[derive(Debug, Clone, Serialize)]
+pub struct Calibration {
+    /// The false-positive rate the thresholds are set at (family-wise).
+    pub alpha: Real,
+    pub null_cases: usize,
+    /// Independent null specimens among them (each with several noise draws).
+    pub null_specimens: usize,
+    /// Support each effect must exceed, in chi^2 units.
+    pub thresholds: Vec<Real>,
+    /// The misfit a correct model stays below (its 99 % quantile).
+    pub floor: Real,
+    /// Each effect's null supports, ascending (for p-values).
+    #[serde(skip)]
+    null_support: Vec<Vec<Real>>,
+    /// Share of null cases that would report an effect at these thresholds.
+    pub null_false_positive_rate: Real,
+}
+
+impl Calibration {
+    /// The chance that a correct model's support for effect `k` reaches
+    /// `support` (with the usual +1 so a support beyond every null case is
+    /// not given p = 0).
+    pub fn p_value(&self, k: usize, support: Real) -> Real {
+        let v = &self.null_support[k];
+        let above = v.len() - v.partition_point(|&s| s < support);
+        (above as Real + 1.0) / (v.len() as Real + 1.0)
+    }
+
+    /// The family-wise p of the strongest effect of `case` (Bonferroni).
+    pub fn family_p(&self, case: &CaseStat) -> Real {
+        let k = self.thresholds.len() as Real;
+        let p = (0..case.effects.len()).map(|e| self.p_value(e, case.effects[e].support)).fold(1.0, Real::min);
+        (p * k).min(1.0)
+    }
+}
+
+/// The null cases: each specimen but the baseline's (whose runs the trials
+/// continue) in turn as the lab, R of them averaged for R repeats, with
+/// `draws` noise draws each, against the others.
+pub fn null_cases(
+    model: &ModelFeatures,
+    layout: &Layout,
+    noise: &MeasurementNoise,
+    lab: &LabVariance,
+    draws: usize,
+) -> Vec<CaseStat> {
+    let groups = groups(model.samples.len(), lab.repeats);
+    groups
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(g, group)| {
+            let reference = Reference::new(model, |k| !group.contains(&k));
+            let precisions = Precisions::new(&reference, lab, model);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1000 + g as u64);
+            (0..draws)
+                .filter_map(|_| {
+                    let f = pseudo_lab(model, layout, noise, group, 1.0, &mut rng)?;
+                    Some(evaluate(model, &reference, &precisions, &f))
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// Groups of `repeats` specimens (indices 1..n) that serve as one null lab.
+fn groups(n: usize, repeats: usize) -> Vec<Vec<usize>> {
+    let others = n.saturating_sub(1);
+    // At least four specimens must remain for the scatter.
+    if others < repeats || n - repeats < 4 {
+        return Vec::new();
+    }
+    (0..others).map(|g| (0..repeats).map(|r| 1 + (g + r) % others).collect()).collect()
+}
+
+/// The mean features of the specimens of `group`, each measured with noise
+/// (and its departure from the specimens' mean scaled by sqrt(`factor`), for
+/// a specimen that scatters less).
+fn pseudo_lab(
+    model: &ModelFeatures,
+    layout: &Layout,
+    noise: &MeasurementNoise,
+    group: &[usize],
+    factor: Real,
+    rng: &mut impl rand::Rng,
+) -> Option<Vec<Real>> {
+    let mean = (factor != 1.0).then(|| mean_sampled(&model.samples));
+    // A later round's model has an effect on: its null lab has it too.
+    let shift: Vec<Real> = model.current.iter().zip(&model.specimens[0]).map(|(c, b)| c - b).collect();
+    let mut sum: Option<Vec<Real>> = None;
+    for &k in group {
+        let sample = match &mean {
+            Some(m) => shrink(&model.samples[k], m, factor.sqrt()),
+            None => model.samples[k].clone(),
+        };
+        let f = layout.features(&noise.perturb(&sample, rng))?;
+        sum = Some(match sum {
+            None => f,
+            Some(s) => s.iter().zip(&f).map(|(a, b)| a + b).collect(),
+        });
+    }
+    sum.map(|s| s.iter().zip(&shift).map(|(v, d)| v / group.len() as Real + d).collect())
+}
+
+/// `mean + scale (sample - mean)`, channel by channel.
+fn shrink(sample: &Sampled, mean: &Sampled, scale: Real) -> Sampled {
+    let mix = |a: &[Real], m: &[Real]| a.iter().zip(m).map(|(a, m)| m + scale * (a - m)).collect::<Vec<_>>();
+    Sampled {
+        blocks: sample
+            .blocks
+            .iter()
+            .zip(&mean.blocks)
+            .map(|(s, m)| SampledBlock {
+                y: mix(&s.y, &m.y),
+                v: s.v.as_ref().zip(m.v.as_ref()).map(|(v, mv)| mix(v, mv)),
+            })
+            .collect(),
+    }
+}
+
+/// Thresholds and floor from `nulls` at family-wise rate `alpha` over the
+/// effects: each effect's threshold the larger of its null supports'
+/// empirical and fitted (scaled chi-square) quantile at 1 - alpha / K.
+pub fn calibrate(
+    nulls: &[CaseStat],
+    effects: usize,
+    features: usize,
+    alpha: Real,
+    null_specimens: usize,
+) -> Calibration {
+    let level = 1.0 - alpha / effects.max(1) as Real;
+    let null_support: Vec<Vec<Real>> = (0..effects)
+        .map(|e| {
+            let mut v: Vec<Real> = nulls.iter().map(|c| c.effects[e].support).collect();
+            v.sort_by(Real::total_cmp);
+            v
+        })
+        .collect();
+    let thresholds: Vec<Real> = null_support.iter().map(|v| tail_quantile(v, level)).collect();
+    let mut misfits: Vec<Real> = nulls.iter().map(|c| c.baseline_chi2 / features as Real).collect();
+    misfits.sort_by(Real::total_cmp);
+    let floor = tail_quantile(&misfits, FLOOR_QUANTILE);
+    let flagged = nulls.iter().filter(|c| c.effects.iter().zip(&thresholds).any(|(s, t)| s.support > *t)).count();
+    Calibration {
+        alpha,
+        null_cases: nulls.len(),
+        null_specimens,
+        thresholds,
+        floor,
+        null_support,
+        null_false_positive_rate: flagged as Real / nulls.len().max(1) as Real,
+    }
+}
+
+/// The `level` quantile of ascending non-negative `values`: the larger of
+/// the empirical one and that of a scaled chi-square fitted by moments to
+/// the positive values (the share at zero kept), which reaches past the
+/// largest of a few dozen values where the empirical one cannot.
+pub fn tail_quantile(values: &[Real], level: Real) -> Real {
+    if values.is_empty() {
+        return Real::INFINITY;
+    }
+    let empirical = values[((level * values.len() as Real).ceil() as usize).clamp(1, values.len()) - 1];
+    let positive: Vec<Real> = values.iter().copied().filter(|v| *v > 0.0).collect();
+    let share = positive.len() as Real / values.len() as Real;
+    let conditional = 1.0 - (1.0 - level) / share.max(1e-12);
+    if positive.len() < 3 || conditional <= 0.0 {
+        return empirical;
+    }
+    let m = positive.iter().sum::<Real>() / positive.len() as Real;
+    let v = positive.iter().map(|x| (x - m).powi(2)).sum::<Real>() / (positive.len() - 1) as Real;
+    if v <= 0.0 {
+        return empirical.max(m);
+    }
+    let (scale, dof) = (v / (2.0 * m), 2.0 * m * m / v);
+    empirical.max(scale * chi2_quantile(dof, conditional))
+}
+
+/// The chi-square quantile by Wilson & Hilferty's cube-root approximation.
+pub fn chi2_quantile(dof: Real, p: Real) -> Real {
+    let z = normal_quantile(p);
+    let a = 2.0 / (9.0 * dof);
+    (dof * (1.0 - a + z * a.sqrt()).powi(3)).max(0.0)
+}
+
+/// The standard normal quantile (Acklam's rational approximation, relative
+/// error below 1.2e-9).
+pub fn normal_quantile(p: Real) -> Real {
+    const A: [Real; 6] = [
+        -3.969683028665376e1,
+        2.209460984245205e2,
+        -2.759285104469687e2,
+        1.383577518672690e2,
+        -3.066479806614716e1,
+        2.506628277459239,
+    ];
+    const B: [Real; 5] =
+        [-5.447609879822406e1, 1.615858368580409e2, -1.556989798598866e2, 6.680131188771972e1, -1.328068155288572e1];
+    const C: [Real; 6] = [
+        -7.784894002430293e-3,
+        -3.223964580411365e-1,
+        -2.400758277161838,
+        -2.549732539343734,
+        4.374664141464968,
+        2.938163982698783,
+    ];
+    const D: [Real; 4] = [7.784695709041462e-3, 3.224671290700398e-1, 2.445134137142996, 3.754408661907416];
+    let p = p.clamp(1e-300, 1.0 - 1e-16);
+    let tail = |q: Real| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
+}
+
+/// How a simulated effect fared.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Power {
+    /// Ranked first and supported.
+    pub detected: Real,
+    /// Ranked first.
+    pub first: Real,
+    pub cases: usize,
+}
+
+/// The simulated cases of effect `effect` at signed fraction `fraction` of
+/// its range: each null lab shifted by what the effect does at that
+/// strength (on the baseline's specimen; for an effect taken as it is,
+/// against another specimen, so the shift carries a specimen's scatter as a
+/// real one would). Returns the case statistics and the true axis point.
+fn simulated(
+    model: &ModelFeatures,
+    layout: &Layout,
+    noise: &MeasurementNoise,
+    lab: &LabVariance,
+    effect: usize,
+    fraction: Real,
+    draws: usize,
+) -> (Vec<CaseStat>, Real) {
+    let e = &model.effects[effect];
+    let x = e.axis.to(e.axis.at_fraction(fraction));
+    let shifted = e.at_x(x);
+    let groups = groups(model.samples.len(), lab.repeats);
+    let others = model.samples.len() - 1;
+    let cases = groups
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(g, group)| {
+            let reference = Reference::new(model, |k| !group.contains(&k));
+            let precisions = Precisions::new(&reference, lab, model);
+            let base = match e.family {
+                Family::Corrected { .. } => model.current.clone(),
+                Family::AsIs => model.specimens[1 + (g + lab.repeats) % others].clone(),
+            };
+            let shift: Vec<Real> = shifted.iter().zip(&base).map(|(a, b)| a - b).collect();
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5000 + g as u64);
+            (0..draws)
+                .filter_map(|_| {
+                    let f = pseudo_lab(model, layout, noise, group, lab.specimen_factor, &mut rng)?;
+                    let f: Vec<Real> = f.iter().zip(&shift).map(|(a, b)| a + b).collect();
+                    Some(evaluate(model, &reference, &precisions, &f))
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    (cases, x)
+}
+
+/// The power of effect `effect` at signed fraction `fraction` of its range.
+pub fn power(
+    model: &ModelFeatures,
+    layout: &Layout,
+    noise: &MeasurementNoise,
+    lab: &LabVariance,
+    calibration: &Calibration,
+    effect: usize,
+    fraction: Real,
+) -> Power {
+    let (cases, _) = simulated(model, layout, noise, lab, effect, fraction, POWER_DRAWS);
+    let n = cases.len().max(1) as Real;
+    let first = cases.iter().filter(|c| c.first() == Some(effect)).count();
+    let detected = cases
+        .iter()
+        .filter(|c| c.first() == Some(effect) && c.effects[effect].support > calibration.thresholds[effect])
+        .count();
+    Power { detected: detected as Real / n, first: first as Real / n, cases: cases.len() }
+}
+
+/// The smallest strength on one side of "off" (as a fraction of the range,
+/// signed as `side`) at which effect `effect` is detected in
+/// [`DETECTION_POWER`] of simulated cases; None where not even the side's
+/// end is. Levels are tried as they are.
+pub fn detection_limit(
+    model: &ModelFeatures,
+    layout: &Layout,
+    noise: &MeasurementNoise,
+    lab: &LabVariance,
+    calibration: &Calibration,
+    effect: usize,
+    side: Real,
+) -> Option<Real> {
+    let e = &model.effects[effect];
+    let detected = |f: Real| {
+        let p = power(model, layout, noise, lab, calibration, effect, f);
+        if std::env::var("BALLAST_DEBUG_POWER").is_ok() {
+            eprintln!("power {} at {f:.3}: detected {:.2} first {:.2}", e.name, p.detected, p.first);
+        }
+        p.detected >= DETECTION_POWER
+    };
+    if e.axis.scale == super::effect::Scale::Levels {
+        let mut levels: Vec<Real> =
+            e.axis.grid().iter().map(|&l| e.axis.fraction(l)).filter(|f| f.signum() == side.signum()).collect();
+        levels.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
+        return levels.into_iter().find(|&f| detected(f));
+    }
+    if !detected(side) {
+        return None;
+    }
+    let (mut lo, mut hi) = (0.0, side);
+    for _ in 0..LIMIT_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if detected(mid) { hi = mid } else { lo = mid }
+    }
+    Some(hi)
+}
+
+/// The interval tolerance of effect `effect`: the 95 % quantile, over
+/// simulated cases where it is detected, of how far chi^2 at the true
+/// strength lies above the profile's minimum (at least chi-square's 3.84).
+pub fn interval_tolerance(
+    model: &ModelFeatures,
+    layout: &Layout,
+    noise: &MeasurementNoise,
+    lab: &LabVariance,
+    calibration: &Calibration,
+    effect: usize,
+) -> Real {
+    let sides = model.effects[effect].axis.sides();
+    let mut excess: Vec<Real> = Vec::new();
+    for side in sides {
+        for f in [0.5 * side, side] {
+            let (cases, x) = simulated(model, layout, noise, lab, effect, f, POWER_DRAWS);
+            for c in cases.iter().filter(|c| c.effects[effect].support > calibration.thresholds[effect]) {
+                let s = &c.effects[effect];
+                excess.push(s.chi2_at(x) - s.chi2_min);
+            }
+        }
+    }
+    excess.sort_by(Real::total_cmp);
+    let q = if excess.is_empty() {
+        0.0
+    } else {
+        excess[((0.95 * excess.len() as Real).ceil() as usize).clamp(1, excess.len()) - 1]
+    };
+    q.max(CHI2_1_95)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_match_their_tables() {
+        assert!((normal_quantile(0.975) - 1.959964).abs() < 1e-5);
+        assert!((normal_quantile(0.01) + 2.326348).abs() < 1e-5);
+        // Wilson-Hilferty against the table: chi^2_1(0.95) = 3.841, chi^2_10(0.99) = 23.21.
+        assert!((chi2_quantile(1.0, 0.95) - 3.841).abs() < 0.05);
+        assert!((chi2_quantile(10.0, 0.99) - 23.21).abs() < 0.1);
+    }
+
+    #[test]
+    fn a_tail_quantile_reaches_beyond_few_values() {
+        let values: Vec<Real> = (1..=20).map(|k| k as Real / 10.0).collect();
+        let q = tail_quantile(&values, 0.99);
+        assert!(q >= 2.0, "at least the largest of 20 values: {q}");
+        let zeros = vec![0.0; 50];
+        assert_eq!(tail_quantile(&zeros, 0.99), 0.0);
+    }
+}

@@ -1,0 +1,210 @@
+//! The conclusion of a diagnosis, by rules that keep it honest:
+//!
+//! - an effect is reported only where it is supported at the calibrated
+//!   false-positive rate, and "explained" only where the misfit with it on
+//!   falls within the floor and the main curve fits no worse (NRMSE against
+//!   the measured curve) than without it: a verdict does not contradict the
+//!   curves on the page;
+//! - where nothing is supported but the data lie beyond the floor, the data
+//!   carry something the registry lacks ("unexplained");
+//! - where nothing is supported and the data lean to an effect (its support
+//!   above what most correct models reach), or the rig cannot detect an
+//!   effect within half its plausible range, the verdict is "cannot tell",
+//!   with what would settle it; never "no effect is needed";
+//! - "agrees" is left for data the rig could have told apart from every
+//!   plausible effect above its detection limit, and did not.
+
+use super::power::EffectPower;
+use crate::math::Real;
+use serde::Serialize;
+
+/// A detection limit above this fraction of an effect's plausible range
+/// means the rig cannot do its job for that effect.
+pub const WEAK_LIMIT: Real = 0.5;
+
+/// The kind of conclusion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    Explained,
+    PartlyExplained,
+    /// An effect is supported but makes the main curve fit worse.
+    NotExplained,
+    Unexplained,
+    CannotTell,
+    Agrees,
+}
+
+/// What the conclusion is drawn from.
+pub struct Evidence<'a> {
+    /// The applied effects in words (`rolling_resistance = 0.31 mu_r`).
+    pub applied: &'a [String],
+    pub baseline_misfit: Real,
+    pub final_misfit: Real,
+    pub floor: Real,
+    /// The main curve's NRMSE against the measured one, without and with
+    /// the applied effects (the model's prediction: its specimens' mean).
+    pub nrmse: (Real, Real),
+    /// Round 1's first-ranked effect where the data lean to it: its name,
+    /// strength and interval in words.
+    pub lean: Option<String>,
+    pub limits: &'a [EffectPower],
+    /// What would settle a "cannot tell", in words.
+    pub settle: Option<String>,
+}
+
+/// The conclusion, kind and words.
+pub fn conclude(e: &Evidence) -> (Kind, String) {
+    let names = e.applied.join(", ");
+    let within = e.final_misfit <= e.floor;
+    if !e.applied.is_empty() {
+        let (before, after) = e.nrmse;
+        if after > before {
+            return (
+                Kind::NotExplained,
+                format!(
+                    "not explained: {names} lowers the misfit from {:.3} to {:.3} but makes the main curve fit worse \
+                     (NRMSE {before:.3} -> {after:.3}); the effect fits the features, not the curve: something else is missing",
+                    e.baseline_misfit, e.final_misfit
+                ),
+            );
+        }
+        return if within {
+            (
+                Kind::Explained,
+                format!(
+                    "explained by {names}: the misfit fell from {:.3} to {:.3}, within the floor {:.3} (NRMSE {before:.3} -> {after:.3})",
+                    e.baseline_misfit, e.final_misfit, e.floor
+                ),
+            )
+        } else {
+            (
+                Kind::PartlyExplained,
+                format!(
+                    "partly explained by {names}: the misfit fell from {:.3} to {:.3}, still above the floor {:.3}; something else is missing",
+                    e.baseline_misfit, e.final_misfit, e.floor
+                ),
+            )
+        };
+    }
+    if e.baseline_misfit > e.floor {
+        return (
+            Kind::Unexplained,
+            format!(
+                "unexplained: the misfit {:.3} is above the floor {:.3} a correct model stays below, but no registered effect \
+                 accounts for it beyond chance; the data carry something the registry lacks (see where it fails)",
+                e.baseline_misfit, e.floor
+            ),
+        );
+    }
+    let weak: Vec<String> = e
+        .limits
+        .iter()
+        .filter(|p| p.worst() > WEAK_LIMIT)
+        .map(|p| {
+            let limit = p.worst();
+            if limit.is_finite() {
+                format!("{} (detected only from {:.0} % of its range)", p.name, 100.0 * limit)
+            } else {
+                format!("{} (not detected anywhere in its range)", p.name)
+            }
+        })
+        .collect();
+    let settle = e.settle.as_ref().map_or(String::new(), |s| format!("; {s}"));
+    if let Some(lean) = &e.lean {
+        return (
+            Kind::CannotTell,
+            format!(
+                "cannot tell: the misfit {:.3} is within the floor {:.3}, but the data lean to {lean}, \
+                 more than most correct models do and less than the rig needs to report it{settle}",
+                e.baseline_misfit, e.floor
+            ),
+        );
+    }
+    if !weak.is_empty() {
+        return (
+            Kind::CannotTell,
+            format!(
+                "cannot tell: the misfit {:.3} is within the floor {:.3}, but this rig cannot see {} within half of the plausible range{settle}",
+                e.baseline_misfit,
+                e.floor,
+                weak.join(", ")
+            ),
+        );
+    }
+    let limits: Vec<String> = e.limits.iter().map(|p| format!("{} {:.0} %", p.name, 100.0 * p.worst())).collect();
+    (
+        Kind::Agrees,
+        format!(
+            "agrees with the measurements within what this rig can tell (misfit {:.3}, floor {:.3}): \
+             no registered effect is present above its detection limit ({} of its range)",
+            e.baseline_misfit,
+            e.floor,
+            limits.join(", ")
+        ),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnose::power::SideLimit;
+
+    fn limits(worst: Option<Real>) -> Vec<EffectPower> {
+        vec![EffectPower {
+            name: "rolling_resistance".into(),
+            unit: "mu_r".into(),
+            sides: vec![SideLimit { direction: 1.0, reach: 1.0, fraction: worst, strength: None }],
+        }]
+    }
+
+    fn evidence<'a>(applied: &'a [String], limits: &'a [EffectPower]) -> Evidence<'a> {
+        Evidence {
+            applied,
+            baseline_misfit: 1.2,
+            final_misfit: 0.9,
+            floor: 2.0,
+            nrmse: (0.30, 0.20),
+            lean: None,
+            limits,
+            settle: None,
+        }
+    }
+
+    #[test]
+    fn an_effect_that_worsens_the_curve_is_not_an_explanation() {
+        let applied = ["rolling_resistance = 0.3 mu_r".to_string()];
+        let l = limits(Some(0.2));
+        let mut e = evidence(&applied, &l);
+        assert_eq!(conclude(&e).0, Kind::Explained);
+        e.nrmse = (0.322, 0.380);
+        let (kind, words) = conclude(&e);
+        assert_eq!(kind, Kind::NotExplained, "{words}");
+        assert!(words.contains("0.322 -> 0.380"), "{words}");
+        e.nrmse = (0.3, 0.2);
+        e.final_misfit = 2.5;
+        assert_eq!(conclude(&e).0, Kind::PartlyExplained);
+    }
+
+    #[test]
+    fn without_power_the_verdict_is_cannot_tell_never_agrees() {
+        let l = limits(Some(0.8));
+        let mut e = evidence(&[], &l);
+        e.settle = Some("3 lab repeats would detect it from 30 %".into());
+        let (kind, words) = conclude(&e);
+        assert_eq!(kind, Kind::CannotTell, "{words}");
+        assert!(words.contains("3 lab repeats") && words.contains("80 %"), "{words}");
+        let undetectable = limits(None);
+        assert_eq!(conclude(&evidence(&[], &undetectable)).0, Kind::CannotTell);
+        let strong = limits(Some(0.2));
+        let (kind, words) = conclude(&evidence(&[], &strong));
+        assert_eq!(kind, Kind::Agrees, "{words}");
+        assert!(!words.contains("no effect is needed"));
+        let mut leaning = evidence(&[], &strong);
+        leaning.lean = Some("rolling_resistance at 0.1".into());
+        assert_eq!(conclude(&leaning).0, Kind::CannotTell);
+        let mut beyond = evidence(&[], &strong);
+        beyond.baseline_misfit = 3.0;
+        assert_eq!(conclude(&beyond).0, Kind::Unexplained);
+    }
+}

@@ -1,0 +1,153 @@
+//! A cache of finished runs. A run is deterministic, so what makes it is
+//! what it gives: the key is a content hash of the effective scenario (file
+//! plus overrides), of every file the scenario names (clump templates, STL
+//! meshes), of the specimen it continues, and of the build (the executable's
+//! own bytes: the crate's version never changes, so it cannot tell builds
+//! apart). A run whose key is present is read, not run again.
+//!
+//! A run is written to a temporary folder and renamed into place only once
+//! it has finished, so an entry that exists is complete: a run killed while
+//! it writes leaves a temporary folder, never an entry.
+
+use crate::run::{RunOptions, run};
+use crate::scenario::LoadedScenario;
+use anyhow::{Context, bail};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Runs through a cache folder.
+#[derive(Debug, Clone)]
+pub struct RunCache {
+    dir: PathBuf,
+}
+
+/// A finished run in the cache.
+#[derive(Debug, Clone)]
+pub struct CachedRun {
+    /// Its folder: `series.csv`, `summary.json`, and `specimen.bin` where it
+    /// prepared one.
+    pub dir: PathBuf,
+    /// Whether it was found rather than run.
+    pub hit: bool,
+}
+
+impl RunCache {
+    /// The cache in `dir`, created if missing; an error names a folder that
+    /// cannot be written.
+    pub fn open(dir: &Path) -> anyhow::Result<RunCache> {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: the run cache folder cannot be created", dir.display()))?;
+        let probe = dir.join(format!(".write-test-{}", std::process::id()));
+        std::fs::write(&probe, b"")
+            .with_context(|| format!("{}: the run cache folder cannot be written", dir.display()))?;
+        let _ = std::fs::remove_file(probe);
+        Ok(RunCache { dir: dir.to_path_buf() })
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The run of `loaded` (continuing `resume` where given), from the cache
+    /// or run now with `threads` threads. Only a run whose rig finished its
+    /// test enters the cache.
+    pub fn run(&self, loaded: &LoadedScenario, resume: Option<&Path>, threads: usize) -> anyhow::Result<CachedRun> {
+        let key = key(loaded, resume)?;
+        let entry = self.dir.join(&key);
+        if entry.join("summary.json").is_file() {
+            return Ok(CachedRun { dir: entry, hit: true });
+        }
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let temporary =
+            self.dir.join(format!(".tmp-{key}-{}-{}", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed)));
+        let options = RunOptions {
+            out: temporary.clone(),
+            overwrite: true,
+            threads,
+            resume: resume.map(Path::to_path_buf),
+            records_only: true,
+            ..Default::default()
+        };
+        let outcome = run(loaded, &options);
+        let finished = match &outcome {
+            Ok(o) => o.summary["status"] == "test complete",
+            Err(_) => false,
+        };
+        if !finished {
+            let _ = std::fs::remove_dir_all(&temporary);
+            let outcome = outcome?;
+            bail!("the rig did not finish ({}); raise simulation.duration", outcome.summary["status"]);
+        }
+        // Another process may have finished the same run first: its entry
+        // is the same run, bit for bit.
+        if std::fs::rename(&temporary, &entry).is_err() {
+            let _ = std::fs::remove_dir_all(&temporary);
+            if !entry.join("summary.json").is_file() {
+                bail!("{}: the finished run could not be moved into the cache", entry.display());
+            }
+        }
+        Ok(CachedRun { dir: entry, hit: false })
+    }
+}
+
+/// The cache key of a run of `loaded` continuing `resume`.
+pub fn key(loaded: &LoadedScenario, resume: Option<&Path>) -> anyhow::Result<String> {
+    let mut h = blake3::Hasher::new();
+    h.update(b"ballast run cache 1\0");
+    h.update(build_id().as_bytes());
+    h.update(loaded.text.as_bytes());
+    for file in referenced_files(loaded) {
+        let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
+        h.update(file.display().to_string().as_bytes());
+        h.update(blake3::hash(&bytes).as_bytes());
+    }
+    if let Some(specimen) = resume {
+        let bytes = std::fs::read(specimen).with_context(|| format!("reading {}", specimen.display()))?;
+        h.update(b"resume\0");
+        h.update(blake3::hash(&bytes).as_bytes());
+    }
+    Ok(h.finalize().to_hex()[..32].to_string())
+}
+
+/// The files a scenario names: every string value that resolves to a file
+/// beside the scenario (templates, meshes, tables), whatever its key, so a
+/// file a future key reads is covered too.
+fn referenced_files(loaded: &LoadedScenario) -> Vec<PathBuf> {
+    fn walk(value: &toml::Value, loaded: &LoadedScenario, out: &mut Vec<PathBuf>) {
+        match value {
+            toml::Value::String(s) => {
+                let path = loaded.resolve(Path::new(s));
+                if !s.is_empty() && path.is_file() {
+                    out.push(path);
+                }
+            }
+            toml::Value::Array(items) => items.iter().for_each(|v| walk(v, loaded, out)),
+            toml::Value::Table(table) => table.values().for_each(|v| walk(v, loaded, out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    if let Ok(table) = loaded.text.parse::<toml::Table>() {
+        walk(&toml::Value::Table(table), loaded, &mut out);
+    }
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// The build: a hash of this executable's bytes, read once; or the value of
+/// `BALLAST_BUILD_ID`, for whoever changes the diagnosis (not the physics)
+/// and vouches that the runs of another build are the same.
+fn build_id() -> &'static str {
+    static ID: OnceLock<String> = OnceLock::new();
+    ID.get_or_init(|| {
+        if let Ok(id) = std::env::var("BALLAST_BUILD_ID") {
+            return id;
+        }
+        std::env::current_exe()
+            .and_then(std::fs::read)
+            .map(|bytes| blake3::hash(&bytes).to_hex().to_string())
+            .unwrap_or_else(|_| format!("unreadable executable, {}", std::process::id()))
+    })
+}
