@@ -177,6 +177,15 @@ pub fn calibrate(
         })
         .collect();
     let thresholds: Vec<Real> = null_support.iter().map(|v| tail_quantile(v, level)).collect();
+    if std::env::var("BALLAST_DEBUG_POWER").is_ok() {
+        for v in &null_support {
+            let q = |p: Real| v[((p * v.len() as Real) as usize).min(v.len() - 1)];
+            eprintln!("null support: zero {:.2} q50 {:.2} q90 {:.2} q99 {:.2} max {:.2}", v.iter().filter(|x| **x == 0.0).count() as Real / v.len() as Real, q(0.5), q(0.9), q(0.99), v[v.len()-1]);
+        }
+        let mut m: Vec<Real> = nulls.iter().map(|c| c.baseline_chi2).collect();
+        m.sort_by(Real::total_cmp);
+        eprintln!("null baseline chi2: mean {:.2} q50 {:.2} q99 {:.2} (F = {features})", m.iter().sum::<Real>() / m.len() as Real, m[m.len() / 2], m[(0.99 * m.len() as Real) as usize]);
+    }
     let mut misfits: Vec<Real> = nulls.iter().map(|c| c.baseline_chi2 / features as Real).collect();
     misfits.sort_by(Real::total_cmp);
     let floor = tail_quantile(&misfits, FLOOR_QUANTILE);
@@ -288,7 +297,6 @@ fn simulated(
 ) -> (Vec<CaseStat>, Real) {
     let e = &model.effects[effect];
     let x = e.axis.to(e.axis.at_fraction(fraction));
-    let shifted = e.at_x(x);
     let groups = groups(model.samples.len(), lab.repeats);
     let others = model.samples.len() - 1;
     let cases = groups
@@ -297,11 +305,13 @@ fn simulated(
         .flat_map_iter(|(g, group)| {
             let reference = Reference::new(model, |k| !group.contains(&k));
             let precisions = Precisions::new(&reference, lab, model);
-            let base = match e.family {
-                Family::Corrected { .. } => model.current.clone(),
-                Family::AsIs => model.specimens[1 + (g + lab.repeats) % others].clone(),
+            let shift: Vec<Real> = match e.family {
+                Family::AsIs => {
+                    let other = &model.specimens[1 + (g + lab.repeats) % others];
+                    e.at_x(x).iter().zip(other).map(|(a, b)| a - b).collect()
+                }
+                _ => e.shift_at(x, &reference),
             };
-            let shift: Vec<Real> = shifted.iter().zip(&base).map(|(a, b)| a - b).collect();
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5000 + g as u64);
             (0..draws)
                 .filter_map(|_| {
@@ -326,6 +336,11 @@ pub fn power(
     fraction: Real,
 ) -> Power {
     let (cases, _) = simulated(model, layout, noise, lab, effect, fraction, POWER_DRAWS);
+    if std::env::var("BALLAST_DEBUG_POWER").is_ok() {
+        let mut counts = vec![0; model.effects.len()];
+        for c in &cases { if let Some(k) = c.first() { counts[k] += 1; } }
+        eprintln!("  first counts for {} at {fraction:.3}: {:?}", model.effects[effect].name, model.effects.iter().map(|e| e.name.as_str()).zip(counts).collect::<Vec<_>>());
+    }
     let n = cases.len().max(1) as Real;
     let first = cases.iter().filter(|c| c.first() == Some(effect)).count();
     let detected = cases

@@ -63,11 +63,18 @@ impl Matrix {
     /// a ridge of 1e-9 of the mean diagonal (then more) is added until the
     /// factorisation succeeds, so a near-singular estimate stays usable.
     pub fn inverse_spd(&self) -> Matrix {
+        self.inverse_spd_with_log_det().0
+    }
+
+    /// The inverse and the log-determinant of a symmetric positive definite
+    /// matrix (with the ridge of [`Matrix::inverse_spd`]).
+    pub fn inverse_spd_with_log_det(&self) -> (Matrix, Real) {
         let scale = (self.diag().iter().sum::<Real>() / self.n.max(1) as Real).max(Real::MIN_POSITIVE);
         let mut ridge = 0.0;
         loop {
             if let Some(l) = self.cholesky(ridge) {
-                return invert_from_cholesky(&l);
+                let log_det = 2.0 * (0..self.n).map(|i| l[(i, i)].ln()).sum::<Real>();
+                return (invert_from_cholesky(&l), log_det);
             }
             ridge = if ridge == 0.0 { 1e-9 * scale } else { ridge * 10.0 };
         }
@@ -151,52 +158,125 @@ pub fn mean_of(samples: &[&[Real]]) -> Vec<Real> {
     (0..dim).map(|k| samples.iter().map(|s| s[k]).sum::<Real>() / n).collect()
 }
 
-/// The shrinkage estimate of the covariance of `samples` (Schäfer &
-/// Strimmer 2005, target D: the sample variances, correlations shrunk
-/// towards zero by the optimal weight lambda). A few dozen specimens cannot
-/// estimate the full correlation of a few dozen features; shrinking keeps
-/// the estimate positive definite and its inverse sane, and lambda comes
-/// from the samples themselves (the estimated variance of each correlation
-/// against its size). Returns the covariance and lambda.
-pub fn shrinkage_covariance(samples: &[&[Real]]) -> (Matrix, Real) {
-    let n = samples.len();
-    let dim = samples.first().map_or(0, |s| s.len());
-    if n < 3 {
-        return (Matrix::zeros(dim), 1.0);
-    }
-    let mean = mean_of(samples);
-    let sd: Vec<Real> = (0..dim)
-        .map(|k| (samples.iter().map(|s| (s[k] - mean[k]).powi(2)).sum::<Real>() / (n - 1) as Real).sqrt())
-        .collect();
-    let standard: Vec<Vec<Real>> = samples
-        .iter()
-        .map(|s| (0..dim).map(|k| if sd[k] > 0.0 { (s[k] - mean[k]) / sd[k] } else { 0.0 }).collect())
-        .collect();
-    let nf = n as Real;
-    let (mut sum_var, mut sum_sq) = (0.0, 0.0);
-    let mut correlation = Matrix::zeros(dim);
-    for i in 0..dim {
-        correlation[(i, i)] = 1.0;
-        for j in 0..i {
-            let w: Vec<Real> = standard.iter().map(|s| s[i] * s[j]).collect();
-            let w_mean = w.iter().sum::<Real>() / nf;
-            let r = w_mean * nf / (nf - 1.0);
-            let var_r = nf / (nf - 1.0).powi(3) * w.iter().map(|x| (x - w_mean).powi(2)).sum::<Real>();
-            sum_var += var_r;
-            sum_sq += r * r;
-            correlation[(i, j)] = r;
-            correlation[(j, i)] = r;
+/// What the specimen covariance is shrunk towards.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Target {
+    /// No correlation (Schäfer & Strimmer 2005's target D).
+    Diagonal,
+    /// One common factor: the first principal component's loadings b, with
+    /// correlations b_i b_j (Ledoit & Wolf 2003's single index): what
+    /// specimens share most, a stronger or weaker packing that lifts every
+    /// strength feature together.
+    OneFactor,
+}
+
+/// A shrinkage estimate's target and weight.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Shrinkage {
+    pub target: Target,
+    /// Weight of the target (0: the sample correlation, 1: the target).
+    pub lambda: Real,
+}
+
+/// Weights tried for each target.
+const LAMBDAS: [Real; 11] = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
+
+impl Shrinkage {
+    /// The target and weight that predict a left-out specimen best: the
+    /// sum, over each specimen in turn, of its Gaussian log-likelihood under
+    /// the estimate from the others. A lab specimen is one more such
+    /// specimen, so this is the estimate its misfit needs; a few dozen
+    /// specimens cannot estimate the full correlation of a few dozen
+    /// features, and the data say how far to trust it.
+    pub fn chosen_for(samples: &[&[Real]]) -> Shrinkage {
+        let mut best = (Real::NEG_INFINITY, Shrinkage { target: Target::Diagonal, lambda: 1.0 });
+        if samples.len() < 4 {
+            return best.1;
         }
-    }
-    let lambda = if sum_sq > 0.0 { (sum_var / sum_sq).clamp(0.0, 1.0) } else { 1.0 };
-    let mut cov = Matrix::zeros(dim);
-    for i in 0..dim {
-        for j in 0..dim {
-            let r = if i == j { 1.0 } else { (1.0 - lambda) * correlation[(i, j)] };
-            cov[(i, j)] = r * sd[i] * sd[j];
+        for target in [Target::Diagonal, Target::OneFactor] {
+            for lambda in LAMBDAS {
+                let shrinkage = Shrinkage { target, lambda };
+                let score: Real = (0..samples.len())
+                    .map(|j| {
+                        let others: Vec<&[Real]> =
+                            samples.iter().enumerate().filter(|(k, _)| *k != j).map(|(_, s)| *s).collect();
+                        let mean = mean_of(&others);
+                        let (precision, log_det) = shrinkage.covariance(&others).inverse_spd_with_log_det();
+                        let d: Vec<Real> = samples[j].iter().zip(&mean).map(|(a, b)| a - b).collect();
+                        -0.5 * (precision.quadratic(&d) + log_det)
+                    })
+                    .sum();
+                if score > best.0 {
+                    best = (score, shrinkage);
+                }
+            }
         }
+        best.1
     }
-    (cov, lambda)
+
+    /// The estimate from `samples`: their correlation shrunk by `lambda`
+    /// towards the target, their variances kept.
+    pub fn covariance(&self, samples: &[&[Real]]) -> Matrix {
+        let n = samples.len();
+        let dim = samples.first().map_or(0, |s| s.len());
+        if n < 3 {
+            return Matrix::zeros(dim);
+        }
+        let mean = mean_of(samples);
+        let sd: Vec<Real> = (0..dim)
+            .map(|k| (samples.iter().map(|s| (s[k] - mean[k]).powi(2)).sum::<Real>() / (n - 1) as Real).sqrt())
+            .collect();
+        let mut correlation = Matrix::zeros(dim);
+        for i in 0..dim {
+            correlation[(i, i)] = 1.0;
+            for j in 0..i {
+                let r = if sd[i] > 0.0 && sd[j] > 0.0 {
+                    samples.iter().map(|s| (s[i] - mean[i]) * (s[j] - mean[j])).sum::<Real>()
+                        / ((n - 1) as Real * sd[i] * sd[j])
+                } else {
+                    0.0
+                };
+                correlation[(i, j)] = r;
+                correlation[(j, i)] = r;
+            }
+        }
+        let loadings = match self.target {
+            Target::Diagonal => vec![0.0; dim],
+            Target::OneFactor => first_factor(&correlation),
+        };
+        let mut cov = Matrix::zeros(dim);
+        for i in 0..dim {
+            for j in 0..dim {
+                let r = if i == j {
+                    1.0
+                } else {
+                    self.lambda * loadings[i] * loadings[j] + (1.0 - self.lambda) * correlation[(i, j)]
+                };
+                cov[(i, j)] = r * sd[i] * sd[j];
+            }
+        }
+        cov
+    }
+}
+
+/// Loadings of the first principal component of a correlation matrix,
+/// scaled so b_i^2 is the share of feature i's variance it explains (at
+/// most 0.95, so the target stays positive definite); power iteration.
+fn first_factor(correlation: &Matrix) -> Vec<Real> {
+    let n = correlation.size();
+    let mut v = vec![1.0 / (n.max(1) as Real).sqrt(); n];
+    let mut eigenvalue = 0.0;
+    for _ in 0..200 {
+        let w = correlation.apply(&v);
+        let norm = w.iter().map(|x| x * x).sum::<Real>().sqrt();
+        if norm <= 0.0 {
+            return vec![0.0; n];
+        }
+        eigenvalue = norm;
+        v = w.iter().map(|x| x / norm).collect();
+    }
+    v.iter().map(|x| (x * eigenvalue.sqrt()).clamp(-0.95f64.sqrt(), 0.95f64.sqrt())).collect()
 }
 
 #[cfg(test)]
@@ -221,26 +301,34 @@ mod tests {
     }
 
     #[test]
-    fn shrinkage_keeps_variances_and_shrinks_chance_correlations() {
-        // Two independent features from a fixed pseudo-random sequence: their
-        // sample correlation is chance, and the shrinkage pulls it in.
+    fn shrinkage_keeps_variances_and_picks_what_predicts_a_left_out_sample() {
+        // Three features driven by one common factor plus independent noise:
+        // the one-factor target should predict left-out samples best.
         let mut state = 12345u64;
         let mut next = || {
             state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (state >> 11) as Real / (1u64 << 53) as Real - 0.5
         };
-        let samples: Vec<Vec<Real>> = (0..12).map(|_| vec![next(), 3.0 * next()]).collect();
+        let samples: Vec<Vec<Real>> = (0..30)
+            .map(|_| {
+                let common = next();
+                vec![common + 0.3 * next(), 2.0 * common + 0.6 * next(), -common + 0.3 * next()]
+            })
+            .collect();
         let refs: Vec<&[Real]> = samples.iter().map(|s| s.as_slice()).collect();
-        let (cov, lambda) = shrinkage_covariance(&refs);
+        let chosen = Shrinkage::chosen_for(&refs);
+        assert!(chosen.lambda < 1.0 || chosen.target == Target::OneFactor, "{chosen:?}");
+        let cov = chosen.covariance(&refs);
         let mean = mean_of(&refs);
-        let var0 = samples.iter().map(|s| (s[0] - mean[0]).powi(2)).sum::<Real>() / 11.0;
+        let var0 = samples.iter().map(|s| (s[0] - mean[0]).powi(2)).sum::<Real>() / 29.0;
         assert!((cov[(0, 0)] - var0).abs() < 1e-12, "variances are kept");
-        assert!(lambda > 0.0 && lambda <= 1.0, "lambda {lambda}");
-        // Perfectly correlated features keep their correlation (lambda 0).
-        let line: Vec<Vec<Real>> = (0..10).map(|k| vec![k as Real, 2.0 * k as Real]).collect();
-        let refs: Vec<&[Real]> = line.iter().map(|s| s.as_slice()).collect();
-        let (cov, lambda) = shrinkage_covariance(&refs);
-        assert!(lambda < 1e-9, "lambda {lambda}");
-        assert!((cov[(0, 1)] / (cov[(0, 0)] * cov[(1, 1)]).sqrt() - 1.0).abs() < 1e-9);
+        let r02 = cov[(0, 2)] / (cov[(0, 0)] * cov[(2, 2)]).sqrt();
+        assert!(r02 < -0.5, "the strong negative correlation survives: {r02}");
+        // Independent features: no correlation worth keeping.
+        let noise: Vec<Vec<Real>> = (0..30).map(|_| vec![next(), next(), next()]).collect();
+        let refs: Vec<&[Real]> = noise.iter().map(|s| s.as_slice()).collect();
+        let cov = Shrinkage::chosen_for(&refs).covariance(&refs);
+        let r01 = cov[(0, 1)] / (cov[(0, 0)] * cov[(1, 1)]).sqrt();
+        assert!(r01.abs() < 0.3, "chance correlation shrunk: {r01}");
     }
 }

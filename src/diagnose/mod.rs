@@ -140,8 +140,8 @@ pub struct Applied {
 pub struct Scatter {
     pub features: Vec<String>,
     pub specimens: usize,
-    /// Shrinkage weight of the specimen covariance (1: correlations ignored).
-    pub shrinkage: Real,
+    /// How the specimen covariance was estimated.
+    pub shrinkage: linalg::Shrinkage,
     /// The test probe's drift as a share of the specimen variance.
     pub drift: Option<Real>,
     pub lab_repeats: usize,
@@ -257,7 +257,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
     let scatter = Scatter {
         features: layout.names().to_vec(),
         specimens: first.features.specimens.len(),
-        shrinkage: Reference::new(&first.features, |_| true).shrinkage,
+        shrinkage: first.features.shrinkage,
         drift: first.features.drift,
         lab_repeats: lab.repeats,
         measurement_noise: noise.clone(),
@@ -321,7 +321,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         };
         let run = evaluator.evaluate(&format!("applied_{}", win.name), &overrides, start.as_deref())?;
         let confirmation =
-            confirm(&evaluator, effect, &model, win.best, &a.features, k, &run, &others, &layout, options)?;
+            confirm(&evaluator, effect, &model, win.best, &a.features, &run, &others, &layout, options)?;
         let judged = rejudge(&a, k, &run, &layout, &lab, &lab_features, &confirmation);
         applied.push(Applied {
             name: win.name.clone(),
@@ -492,20 +492,25 @@ fn judge(
     }
 }
 
-/// How a winner's size varies between specimens.
+/// The winner at its fitted strength on more specimens.
 struct Confirmation {
     specimens: usize,
-    /// Per feature: the variance of the effect's shift between specimens
-    /// (trials on the baseline's specimen), or of the specimens under the
-    /// effect (trials on specimens of their own).
-    variances: Option<Vec<Real>>,
-    family: Family,
+    /// Where its trials continue the baseline's specimen: the effect's shift
+    /// (features at the strength minus at "off") on each specimen, the
+    /// baseline's first.
+    shifts: Vec<Vec<Real>>,
+    /// Otherwise: the features of each specimen prepared under it (the
+    /// applied run's first).
+    specimens_under: Vec<Vec<Real>>,
+    /// Their curves, for the prediction on the page.
+    samples: Vec<Sampled>,
 }
 
 /// Runs the winner at `strength` on `options.model_noise_seeds` more
 /// specimens: continuing their prepared specimens where its trials continue
 /// the baseline's (the spread of its shift is how its size varies between
-/// specimens), or preparing them under it (their scatter).
+/// specimens), else preparing them under it (their mean is the prediction,
+/// their scatter its own).
 #[allow(clippy::too_many_arguments)]
 fn confirm(
     evaluator: &Evaluator,
@@ -513,63 +518,69 @@ fn confirm(
     model: &crate::scenario::LoadedScenario,
     strength: Real,
     features: &ModelFeatures,
-    k: usize,
     applied: &Evaluation,
     others: &[Evaluation],
     layout: &Layout,
     options: &DiagnoseOptions,
 ) -> anyhow::Result<Confirmation> {
-    let family = features.effects[k].family;
+    use rayon::prelude::*;
     let m = options.model_noise_seeds.min(others.len());
     let feat = |e: &Evaluation| layout.sample(&e.curves).and_then(|s| layout.features(&s));
     let overrides = effect.overrides(model, strength);
-    let mut rows: Vec<Vec<Real>> = Vec::new();
-    if let Some(f) = feat(applied) {
-        rows.push(match family {
-            Family::Corrected { .. } => f.iter().zip(&features.current).map(|(a, b)| a - b).collect(),
-            Family::AsIs => f,
-        });
-    }
     let label = format!("{}_confirm_", effect.name());
-    let runs: Vec<(Evaluation, Option<&Evaluation>)> = match (family, trial_specimen(effect, model)) {
-        (Family::Corrected { .. }, TrialSpecimen::Baseline) => {
-            use rayon::prelude::*;
-            others[..m]
-                .par_iter()
-                .map(|o| Ok((evaluator.evaluate(&label, &overrides, o.specimen.as_deref())?, Some(o))))
-                .collect::<anyhow::Result<Vec<_>>>()?
+    let mut c = Confirmation { specimens: 0, shifts: Vec::new(), specimens_under: Vec::new(), samples: Vec::new() };
+    if trial_specimen(effect, model) == TrialSpecimen::Baseline {
+        if let Some(f) = feat(applied) {
+            c.shifts.push(f.iter().zip(&features.current).map(|(a, b)| a - b).collect());
         }
-        _ => {
-            let seed = model.scenario.simulation.seed;
-            other_seeds(evaluator, &label, &overrides, seed, m)?.into_iter().map(|e| (e, None)).collect()
+        let runs: Vec<(Evaluation, &Evaluation)> = others[..m]
+            .par_iter()
+            .map(|o| Ok((evaluator.evaluate(&label, &overrides, o.specimen.as_deref())?, o)))
+            .collect::<anyhow::Result<_>>()?;
+        c.specimens = runs.len();
+        for (run, off) in &runs {
+            if let (Some(f), Some(f0)) = (feat(run), feat(off)) {
+                c.shifts.push(f.iter().zip(&f0).map(|(a, b)| a - b).collect());
+            }
         }
-    };
-    for (run, at_off) in &runs {
-        let Some(f) = feat(run) else { continue };
-        match (family, at_off.and_then(|o| feat(o))) {
-            (Family::Corrected { .. }, Some(off)) => rows.push(f.iter().zip(&off).map(|(a, b)| a - b).collect()),
-            (Family::AsIs, _) => rows.push(f),
-            _ => {}
+    } else {
+        let seed = model.scenario.simulation.seed;
+        let runs = other_seeds(evaluator, &label, &overrides, seed, m)?;
+        c.specimens = runs.len();
+        for run in std::iter::once(applied).chain(&runs) {
+            if let Some(s) = layout.sample(&run.curves)
+                && let Some(f) = layout.features(&s)
+            {
+                c.specimens_under.push(f);
+                c.samples.push(s);
+            }
         }
     }
-    let variances = (rows.len() >= 3).then(|| {
+    Ok(c)
+}
+
+/// Per-feature sample variances of `rows` (None for fewer than three).
+fn variances(rows: &[Vec<Real>]) -> Option<Vec<Real>> {
+    (rows.len() >= 3).then(|| {
         let refs: Vec<&[Real]> = rows.iter().map(|r| r.as_slice()).collect();
         let mean = linalg::mean_of(&refs);
         (0..mean.len())
             .map(|i| rows.iter().map(|r| (r[i] - mean[i]).powi(2)).sum::<Real>() / (rows.len() - 1) as Real)
             .collect()
-    });
-    Ok(Confirmation { specimens: runs.len(), variances, family })
+    })
 }
 
-/// A winner judged again on its applied run, with its confirmed scatter.
+/// A winner judged again on its own runs.
 struct Rejudged {
     misfit: Real,
     prediction: Sampled,
 }
 
-/// The applied run's misfit against the lab (its prediction corrected like
-/// its trials), with the variance its confirmation measured added.
+/// The winner's misfit against the lab from its runs at the fitted
+/// strength: where its trials continue the baseline's specimen, the applied
+/// run corrected by the baseline's offset, with how the effect's size
+/// varies between specimens added to the variance; else the mean of the
+/// specimens prepared under it, with their scatter where it is larger.
 fn rejudge(
     a: &Analysis,
     k: usize,
@@ -580,31 +591,39 @@ fn rejudge(
     confirmation: &Confirmation,
 ) -> Rejudged {
     let features = &a.features;
+    let e = &features.effects[k];
     let mut reference = Reference::new(features, |_| true);
     let mut lab = lab.clone();
-    match (confirmation.family, &confirmation.variances) {
-        (Family::Corrected { .. }, Some(v)) => lab.interaction = Some(Matrix::diagonal(v)),
-        (Family::AsIs, Some(v)) => reference.specimen_cov = reference.specimen_cov.with_variances_at_least(v),
-        _ => {}
-    }
-    let precisions = Precisions::new(&reference, &lab, features);
-    let sampled = layout.sample(&run.curves);
-    let run_features = sampled.as_ref().and_then(|s| layout.features(s));
-    let family = features.effects[k].family;
     let f = layout.names().len() as Real;
-    let misfit = run_features.map_or(Real::INFINITY, |rf| {
-        let prediction: Vec<Real> = match family {
-            Family::Corrected { .. } => rf.iter().zip(&reference.offset).map(|(x, o)| x - o).collect(),
-            Family::AsIs => rf,
-        };
-        let d: Vec<Real> = prediction.iter().zip(lab_features).map(|(p, l)| p - l).collect();
-        precisions.of(family).quadratic(&d) / f
-    });
     let mean = mean_sampled(&features.samples);
-    let prediction = match (sampled, family) {
-        (Some(s), Family::Corrected { .. }) => corrected_curve(&s, &features.samples[0], &mean),
-        (Some(s), Family::AsIs) => s,
-        (None, _) => mean,
+    let sampled = layout.sample(&run.curves);
+    if !confirmation.specimens_under.is_empty() {
+        let rows = &confirmation.specimens_under;
+        if let Some(v) = variances(rows) {
+            reference.specimen_cov = reference.specimen_cov.with_variances_at_least(&v);
+        }
+        let refs: Vec<&[Real]> = rows.iter().map(|r| r.as_slice()).collect();
+        let prediction = linalg::mean_of(&refs);
+        let misfit = statistic::chi2_of(&reference, &lab, 1.0 / rows.len() as Real, &prediction, lab_features) / f;
+        return Rejudged { misfit, prediction: mean_sampled(&confirmation.samples) };
+    }
+    if let Some(v) = variances(&confirmation.shifts) {
+        lab.interaction = Some(Matrix::diagonal(&v));
+    }
+    let drift = match e.family {
+        Family::Corrected { drift } => drift,
+        _ => features.drift.unwrap_or(1.0),
+    };
+    let misfit = sampled.as_ref().and_then(|s| layout.features(s)).map_or(Real::INFINITY, |rf| {
+        let shift = e.reference_shift.clone().unwrap_or_else(|| vec![0.0; rf.len()]);
+        let prediction: Vec<Real> =
+            rf.iter().zip(&shift).zip(&reference.offset).map(|((x, s), o)| x + s - o).collect();
+        let factor = 1.0 / reference.n as Real + drift;
+        statistic::chi2_of(&reference, &lab, factor, &prediction, lab_features) / f
+    });
+    let prediction = match sampled {
+        Some(s) => corrected_curve(&s, &features.samples[0], &mean),
+        None => mean,
     };
     Rejudged { misfit, prediction }
 }

@@ -34,6 +34,9 @@ pub struct EffectRuns {
     pub name: &'static str,
     pub axis: Axis,
     pub specimen: TrialSpecimen,
+    /// For trials that continue a shared specimen: its own run at "off"
+    /// (the preparation), which they are referred to.
+    pub reference: Option<Evaluation>,
     /// (strength, run) at each strength of `axis.grid()`; Err says why a
     /// run failed (a blow-up at the stiffest contacts, say).
     pub trials: Vec<(f64, Result<Evaluation, String>)>,
@@ -107,13 +110,18 @@ fn effect_runs(
     let (lo, hi) = effect.range(model);
     let axis = Axis { scale: effect.scale(), lo, hi, off: effect.off(model) };
     let specimen = trial_specimen(effect, model);
-    let start: Result<Option<PathBuf>, String> = match &specimen {
-        TrialSpecimen::Baseline => Ok(baseline.map(Path::to_path_buf)),
-        TrialSpecimen::Fresh => Ok(None),
-        TrialSpecimen::Shared(preparation) => evaluator
-            .evaluate(&format!("{}_specimen", effect.name()), preparation, None)
-            .map(|e| e.specimen)
-            .map_err(|e| format!("its specimen could not be prepared: {e:#}")),
+    let reference = match &specimen {
+        TrialSpecimen::Shared(preparation) => Some(
+            evaluator
+                .evaluate(&format!("{}_specimen", effect.name()), preparation, None)
+                .map_err(|e| format!("its specimen could not be prepared: {e:#}")),
+        ),
+        _ => None,
+    };
+    let start: Result<Option<PathBuf>, String> = match (&specimen, &reference) {
+        (TrialSpecimen::Baseline, _) => Ok(baseline.map(Path::to_path_buf)),
+        (_, Some(prepared)) => prepared.as_ref().map(|e| e.specimen.clone()).map_err(Clone::clone),
+        _ => Ok(None),
     };
     let grid = axis.grid();
     let run = |label: String, strength: f64| -> Result<Evaluation, String> {
@@ -128,7 +136,7 @@ fn effect_runs(
             run(format!("{}_probe", effect.name()), axis.at_fraction(direction * PROBE)).ok()
         })
         .flatten();
-    EffectRuns { name: effect.name(), axis, specimen, trials, probe }
+    EffectRuns { name: effect.name(), axis, specimen, reference: reference.and_then(Result::ok), trials, probe }
 }
 
 /// The variant `overrides` on `count` new specimens, seeds `seed + 1`

@@ -95,7 +95,7 @@ fn method_paragraph(d: &Diagnosis) -> String {
     let c = d.rounds.first().map(|r| &r.calibration);
     format!(
         "<p>Misfit = chi<sup>2</sup> / F over F = {} windowed features (phases and the curves at points of their range), \
-         with their covariance: the scatter of {} model specimens (shrinkage weight {:.2}), how far a what-if run drifts \
+         with their covariance: the scatter of {} model specimens (shrunk towards {:?} by {:.1}, the weight that predicts a left-out specimen best), how far a what-if run drifts \
          from the baseline's specimen ({}), {} lab repeat(s) and the measurement noise read off the lab curves \
          (standard deviation {}). The model's prediction is its specimens' mean; the curves below are that mean \
          (band: one standard deviation of single specimens) and, with effects on, the applied run moved to the mean \
@@ -105,7 +105,8 @@ fn method_paragraph(d: &Diagnosis) -> String {
          Baseline misfit {:.3}, final {:.3}; main-curve NRMSE {:.3} -> {:.3}. Runs: {} made, {} found in the cache.</p>",
         s.features.len(),
         s.specimens,
-        s.shrinkage,
+        s.shrinkage.target,
+        s.shrinkage.lambda,
         s.drift.map_or("not probed".to_string(), |r| format!("{r:.3} of the specimen variance")),
         s.lab_repeats,
         s.measurement_noise.main.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join(", "),
@@ -315,7 +316,7 @@ pub fn diagnosis_text(d: &Diagnosis) -> String {
     let s = &d.scatter;
     let _ = writeln!(
         out,
-        "baseline misfit {:.3}; floor {:.3}; {} features, {} specimens (shrinkage {:.2}), drift {}, {} lab repeat(s), measurement noise {:?}",
+        "baseline misfit {:.3}; floor {:.3}; {} features, {} specimens (shrinkage {:?}), drift {}, {} lab repeat(s), measurement noise {:?}",
         d.baseline_error,
         d.floor,
         s.features.len(),

@@ -21,7 +21,7 @@
 
 use super::features::{Layout, Sampled};
 use super::grid::{Axis, ProfilePoint, profile_points};
-use super::linalg::{Matrix, mean_of, shrinkage_covariance};
+use super::linalg::{Matrix, Shrinkage, mean_of};
 use super::model::ModelRuns;
 use crate::math::Real;
 use serde::Serialize;
@@ -30,10 +30,27 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Family {
-    /// On the baseline's specimen, corrected by its offset; `drift` is r.
+    /// On the baseline's specimen (or re-referenced to it), corrected by its
+    /// offset; `drift` is r.
     Corrected { drift: Real },
-    /// On a specimen of its own, taken as it is.
+    /// Each trial on a specimen of its own: the specimens' mean plus a
+    /// quadratic in the strength fitted to the trials' departures from it,
+    /// so no one specimen's scatter makes the prediction; `factor` is its
+    /// variance as a share of a specimen's.
+    Smoothed { factor: Real },
+    /// One trial per whole level, on a specimen of its own, taken as it is.
     AsIs,
+}
+
+impl Family {
+    /// The prediction's variance as a share of a specimen's, for `n` specimens.
+    fn factor(self, n: Real) -> Real {
+        match self {
+            Family::Corrected { drift } => 1.0 / n + drift,
+            Family::Smoothed { factor } => factor,
+            Family::AsIs => 1.0,
+        }
+    }
 }
 
 /// One effect's features along its grid.
@@ -46,11 +63,62 @@ pub struct EffectFeatures {
     /// (the current model) among them, and their features.
     pub nodes: Vec<(Real, Vec<Real>)>,
     pub points: Vec<ProfilePoint>,
+    /// For a smoothed family: at each profile point, the weight of each
+    /// node's departure from the specimens' mean in the fitted prediction.
+    weights: Vec<Vec<Real>>,
+    /// Added to a trial's features to refer it to the baseline's specimen
+    /// (trials that continue a shared specimen of their own: the baseline's
+    /// features minus that specimen's at "off").
+    pub reference_shift: Option<Vec<Real>>,
     /// Why some trials failed.
     pub failures: Vec<String>,
 }
 
 impl EffectFeatures {
+    /// The prediction of the specimens' mean at profile point `k`, given the
+    /// reference's mean and offset.
+    fn predict(&self, k: usize, reference: &Reference) -> Vec<Real> {
+        match self.family {
+            Family::Corrected { .. } => {
+                self.at(&self.points[k]).iter().zip(&reference.offset).map(|(f, o)| f - o).collect()
+            }
+            Family::Smoothed { .. } => {
+                let mut out = reference.mean.clone();
+                for (w, (_, node)) in self.weights[k].iter().zip(&self.nodes) {
+                    if *w != 0.0 {
+                        for ((o, v), m) in out.iter_mut().zip(node).zip(&reference.mean) {
+                            *o += w * (v - m);
+                        }
+                    }
+                }
+                out
+            }
+            Family::AsIs => self.at(&self.points[k]),
+        }
+    }
+
+    /// The predicted change of the features from "off" to axis coordinate
+    /// `x` (linear between profile points).
+    pub fn shift_at(&self, x: Real, reference: &Reference) -> Vec<Real> {
+        let origin = self.origin_point();
+        let base = self.predict(origin, reference);
+        let k = self.points.partition_point(|p| p.x < x).min(self.points.len() - 1);
+        let at = if k == 0 || self.points[k].x == x {
+            self.predict(k, reference)
+        } else {
+            let (a, b) = (self.predict(k - 1, reference), self.predict(k, reference));
+            let (x0, x1) = (self.points[k - 1].x, self.points[k].x);
+            let w = (x - x0) / (x1 - x0);
+            a.iter().zip(&b).map(|(p, q)| p + w * (q - p)).collect()
+        };
+        at.iter().zip(&base).map(|(a, b)| a - b).collect()
+    }
+
+    /// The profile point at "off".
+    fn origin_point(&self) -> usize {
+        self.points.iter().position(|p| p.x == self.axis.origin() && p.weight == 0.0).unwrap_or(0)
+    }
+
     /// The features at a profile point.
     pub fn at(&self, p: &ProfilePoint) -> Vec<Real> {
         let (a, b) = (&self.nodes[p.from].1, &self.nodes[p.to].1);
@@ -85,6 +153,9 @@ pub struct ModelFeatures {
     pub effects: Vec<EffectFeatures>,
     /// The test probe's drift r.
     pub drift: Option<Real>,
+    /// How the specimen covariance is estimated (chosen on all specimens,
+    /// kept for every null case's subset).
+    pub shrinkage: Shrinkage,
 }
 
 impl ModelFeatures {
@@ -110,7 +181,8 @@ impl ModelFeatures {
             );
         }
         let refs: Vec<&[Real]> = spec_features.iter().map(|v| v.as_slice()).collect();
-        let (cov, _) = shrinkage_covariance(&refs);
+        let shrinkage = Shrinkage::chosen_for(&refs);
+        let cov = shrinkage.covariance(&refs);
         let precision = cov.inverse_spd();
         let drift_of = |probe: &super::evaluate::Evaluation| -> Option<Real> {
             let p = features(probe)?;
@@ -123,32 +195,119 @@ impl ModelFeatures {
             Some(r) if 1.0 / n + r < 1.0 => Family::Corrected { drift: r },
             _ => Family::AsIs,
         };
-        let effects = runs
+        let effects: Vec<EffectFeatures> = runs
             .effects
             .iter()
             .map(|e| {
+                let reference_shift = e.reference.as_ref().and_then(|r| features(r)).map(|off| {
+                    current.iter().zip(&off).map(|(c, o)| c - o).collect::<Vec<Real>>()
+                });
+                let levels = e.axis.scale == super::effect::Scale::Levels;
                 let family = match e.specimen {
                     super::effect::TrialSpecimen::Baseline => family_of(drift),
-                    super::effect::TrialSpecimen::Fresh => family_of(e.probe.as_ref().and_then(drift_of)),
-                    super::effect::TrialSpecimen::Shared(_) => Family::AsIs,
+                    super::effect::TrialSpecimen::Shared(_) if reference_shift.is_some() => family_of(drift),
+                    super::effect::TrialSpecimen::Fresh if !levels => {
+                        match family_of(e.probe.as_ref().and_then(drift_of)) {
+                            Family::AsIs => Family::Smoothed { factor: SMOOTHED_FACTOR },
+                            corrected => corrected,
+                        }
+                    }
+                    _ => Family::AsIs,
                 };
                 let mut nodes = vec![(e.axis.origin(), current.clone())];
                 let mut failures = Vec::new();
                 for (strength, run) in &e.trials {
                     match run.as_ref().map(|r| features(r)) {
-                        Ok(Some(f)) => nodes.push((e.axis.to(*strength), f)),
+                        Ok(Some(f)) => {
+                            let f = match &reference_shift {
+                                Some(shift) => f.iter().zip(shift).map(|(a, b)| a + b).collect(),
+                                None => f,
+                            };
+                            nodes.push((e.axis.to(*strength), f))
+                        }
                         Ok(None) => failures.push(format!("{strength}: the run does not cover the measured range")),
                         Err(why) => failures.push(format!("{strength}: {why}")),
                     }
                 }
                 nodes.sort_by(|a, b| a.0.total_cmp(&b.0));
                 let xs: Vec<Real> = nodes.iter().map(|n| n.0).collect();
-                let points = profile_points(&xs, e.axis.scale == super::effect::Scale::Levels);
-                EffectFeatures { name: e.name.to_string(), axis: e.axis, family, nodes, points, failures }
+                let points = profile_points(&xs, levels);
+                let weights = match family {
+                    Family::Smoothed { .. } => smoothing_weights(&xs, e.axis.origin(), &points),
+                    _ => Vec::new(),
+                };
+                EffectFeatures {
+                    name: e.name.to_string(),
+                    axis: e.axis,
+                    family,
+                    nodes,
+                    points,
+                    weights,
+                    reference_shift,
+                    failures,
+                }
             })
             .collect();
-        Ok(ModelFeatures { current, specimens: spec_features, samples, effects, drift })
+        if std::env::var("BALLAST_DEBUG_SHIFTS").is_ok() {
+            let sd: Vec<Real> = (0..current.len()).map(|i| cov[(i, i)].sqrt()).collect();
+            eprintln!("names: {:?}", layout.names());
+            for e in effects.iter().map(|e: &EffectFeatures| e) {
+                for (x, f) in &e.nodes {
+                    let z: Vec<String> = f.iter().zip(&current).zip(&sd).map(|((a, b), s)| format!("{:+.1}", (a - b) / s)).collect();
+                    eprintln!("{:<24} {:>10.4}: {}", e.name, e.axis.from(*x), z.join(" "));
+                }
+            }
+        }
+        Ok(ModelFeatures { current, specimens: spec_features, samples, effects, drift, shrinkage })
     }
+}
+
+/// The variance of a smoothed prediction as a share of a specimen's: a
+/// quadratic through "off" fitted to five trials has an average leverage of
+/// 2/5; with the mean's own 1/n this is about half a specimen's.
+const SMOOTHED_FACTOR: Real = 0.5;
+
+/// For each profile point, the weights of the nodes (those away from the
+/// origin) in a least-squares quadratic through the origin, y = a u + b u^2
+/// (u the signed distance from the origin on the axis), so that a
+/// prediction is sum_k w_k (node_k - mean). Where fewer than three nodes ran,
+/// a line.
+fn smoothing_weights(xs: &[Real], origin: Real, points: &[ProfilePoint]) -> Vec<Vec<Real>> {
+    let u: Vec<Real> = xs.iter().map(|x| x - origin).collect();
+    let active: Vec<usize> = (0..u.len()).filter(|&k| u[k] != 0.0).collect();
+    let quadratic = active.len() >= 3;
+    // Normal equations of the basis (u, u^2), or (u) alone.
+    let basis = |v: Real| if quadratic { vec![v, v * v] } else { vec![v] };
+    let m = basis(1.0).len();
+    let mut gram = vec![vec![0.0; m]; m];
+    for &k in &active {
+        let b = basis(u[k]);
+        for i in 0..m {
+            for j in 0..m {
+                gram[i][j] += b[i] * b[j];
+            }
+        }
+    }
+    let inverse = |g: &[Vec<Real>]| -> Option<Vec<Vec<Real>>> {
+        if m == 1 {
+            return (g[0][0] > 0.0).then(|| vec![vec![1.0 / g[0][0]]]);
+        }
+        let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
+        (det.abs() > 1e-300).then(|| vec![vec![g[1][1] / det, -g[0][1] / det], vec![-g[1][0] / det, g[0][0] / det]])
+    };
+    let Some(inv) = inverse(&gram) else { return vec![vec![0.0; xs.len()]; points.len()] };
+    points
+        .iter()
+        .map(|p| {
+            let at = basis(p.x - origin);
+            let mut w = vec![0.0; xs.len()];
+            for &k in &active {
+                let bk = basis(u[k]);
+                w[k] = (0..m).map(|i| (0..m).map(|j| at[i] * inv[i][j] * bk[j]).sum::<Real>()).sum();
+            }
+            w
+        })
+        .collect()
 }
 
 /// The model's side of one case: the specimens that make its mean and
@@ -160,7 +319,6 @@ pub struct Reference {
     /// The baseline specimen's departure from the mean.
     pub offset: Vec<Real>,
     pub specimen_cov: Matrix,
-    pub shrinkage: Real,
 }
 
 impl Reference {
@@ -170,8 +328,8 @@ impl Reference {
             model.specimens.iter().enumerate().filter(|(k, _)| use_specimen(*k)).map(|(_, v)| v.as_slice()).collect();
         let mean = mean_of(&kept);
         let offset = model.specimens[0].iter().zip(&mean).map(|(a, b)| a - b).collect();
-        let (specimen_cov, shrinkage) = shrinkage_covariance(&kept);
-        Reference { n: kept.len(), mean, offset, specimen_cov, shrinkage }
+        let specimen_cov = model.shrinkage.covariance(&kept);
+        Reference { n: kept.len(), mean, offset, specimen_cov }
     }
 }
 
@@ -191,13 +349,28 @@ pub struct LabVariance {
     pub interaction: Option<Matrix>,
 }
 
-/// The precision matrices of a case.
+/// chi^2 of `prediction` against lab features `lab`, the prediction's
+/// variance `factor` times the specimens' covariance, plus the lab's own.
+pub fn chi2_of(reference: &Reference, lab: &LabVariance, factor: Real, prediction: &[Real], lab_features: &[Real]) -> Real {
+    let s = reference.specimen_cov.scaled(lab.specimen_factor);
+    let mut c = s.combine(factor + 1.0 / lab.repeats as Real, &lab.noise_cov, 1.0 / lab.repeats as Real);
+    if let Some(extra) = &lab.interaction {
+        c = c.combine(1.0, extra, 1.0);
+    }
+    let d: Vec<Real> = prediction.iter().zip(lab_features).map(|(p, l)| p - l).collect();
+    c.inverse_spd().quadratic(&d)
+}
+
+/// The precision matrices of a case, one per prediction variance, with
+/// the log-determinants that make misfits of different families comparable
+/// (a family that predicts less sharply explains more of any difference,
+/// and pays for it in log det C: ranking by chi^2 + log det C is ranking by
+/// likelihood).
 #[derive(Debug, Clone)]
 pub struct Precisions {
-    /// Of the specimens' mean against the lab.
-    pub base: Matrix,
-    corrected: Vec<(Real, Matrix)>,
-    as_is: Matrix,
+    n: Real,
+    /// (variance factor, precision, log det of the covariance).
+    by_factor: Vec<(Real, Matrix, Real)>,
 }
 
 impl Precisions {
@@ -208,25 +381,33 @@ impl Precisions {
             lab_cov = lab_cov.combine(1.0, extra, 1.0);
         }
         let n = (reference.n + lab.extra_model_specimens) as Real;
-        let with = |factor: Real| s.combine(factor, &lab_cov, 1.0).inverse_spd();
-        let mut corrected: Vec<(Real, Matrix)> = Vec::new();
-        for e in &model.effects {
-            if let Family::Corrected { drift } = e.family
-                && !corrected.iter().any(|(r, _)| *r == drift)
-            {
-                corrected.push((drift, with(1.0 / n + drift)));
+        let mut by_factor: Vec<(Real, Matrix, Real)> = Vec::new();
+        let factors = std::iter::once(1.0 / n).chain(model.effects.iter().map(|e| e.family.factor(n)));
+        for factor in factors {
+            if !by_factor.iter().any(|(f, _, _)| *f == factor) {
+                let (precision, log_det) = s.combine(factor, &lab_cov, 1.0).inverse_spd_with_log_det();
+                by_factor.push((factor, precision, log_det));
             }
         }
-        Precisions { base: with(1.0 / n), corrected, as_is: with(1.0) }
+        Precisions { n, by_factor }
+    }
+
+    fn entry(&self, factor: Real) -> &(Real, Matrix, Real) {
+        self.by_factor.iter().find(|(f, _, _)| *f == factor).expect("a precision per variance factor")
+    }
+
+    /// The precision of the specimens' mean against the lab.
+    pub fn base(&self) -> &Matrix {
+        &self.entry(1.0 / self.n).1
     }
 
     pub fn of(&self, family: Family) -> &Matrix {
-        match family {
-            Family::AsIs => &self.as_is,
-            Family::Corrected { drift } => {
-                &self.corrected.iter().find(|(r, _)| *r == drift).expect("a precision per drift").1
-            }
-        }
+        &self.entry(family.factor(self.n)).1
+    }
+
+    /// log det C of `family` less that of the specimens' mean.
+    pub fn log_det_excess(&self, family: Family) -> Real {
+        self.entry(family.factor(self.n)).2 - self.entry(1.0 / self.n).2
     }
 }
 
@@ -236,6 +417,9 @@ pub struct EffectStat {
     /// chi^2 at "off" in this effect's terms.
     pub chi2_off: Real,
     pub chi2_min: Real,
+    /// chi^2_min + log det C less the specimens' mean's: what effects are
+    /// ranked by (see [`Precisions`]).
+    pub deviance: Real,
     /// Where the minimum lies, on the search axis.
     pub best_x: Real,
     /// The fall of chi^2 to the minimum with the feature that contributes
@@ -285,9 +469,9 @@ pub struct CaseStat {
 }
 
 impl CaseStat {
-    /// Index of the effect whose minimum misfit is lowest (the first ranked).
+    /// Index of the effect of lowest deviance (the first ranked).
     pub fn first(&self) -> Option<usize> {
-        (0..self.effects.len()).min_by(|&a, &b| self.effects[a].chi2_min.total_cmp(&self.effects[b].chi2_min))
+        (0..self.effects.len()).min_by(|&a, &b| self.effects[a].deviance.total_cmp(&self.effects[b].deviance))
     }
 }
 
@@ -305,23 +489,18 @@ fn chi2_each_left_out(precision: &Matrix, d: &[Real]) -> (Real, Vec<Real>) {
 pub fn evaluate(model: &ModelFeatures, reference: &Reference, precisions: &Precisions, lab: &[Real]) -> CaseStat {
     let diff = |prediction: &[Real]| -> Vec<Real> { prediction.iter().zip(lab).map(|(p, l)| p - l).collect() };
     let baseline_prediction: Vec<Real> = model.current.iter().zip(&reference.offset).map(|(c, o)| c - o).collect();
-    let baseline_chi2 = precisions.base.quadratic(&diff(&baseline_prediction));
+    let baseline_chi2 = precisions.base().quadratic(&diff(&baseline_prediction));
     let effects = model
         .effects
         .iter()
         .map(|e| {
             let precision = precisions.of(e.family);
-            let predict = |features: Vec<Real>| -> Vec<Real> {
-                match e.family {
-                    Family::Corrected { .. } => features.iter().zip(&reference.offset).map(|(f, o)| f - o).collect(),
-                    Family::AsIs => features,
-                }
-            };
-            let (chi2_off, off_left_out) = chi2_each_left_out(precision, &diff(&predict(model.current.clone())));
+            let origin = e.origin_point();
+            let (chi2_off, off_left_out) = chi2_each_left_out(precision, &diff(&e.predict(origin, reference)));
             let mut min_left_out = off_left_out.clone();
             let mut profile = Vec::with_capacity(e.points.len());
-            for p in &e.points {
-                let (chi2, left_out) = chi2_each_left_out(precision, &diff(&predict(e.at(p))));
+            for (k, p) in e.points.iter().enumerate() {
+                let (chi2, left_out) = chi2_each_left_out(precision, &diff(&e.predict(k, reference)));
                 profile.push((p.x, chi2));
                 for (m, v) in min_left_out.iter_mut().zip(left_out) {
                     *m = m.min(v);
@@ -330,7 +509,8 @@ pub fn evaluate(model: &ModelFeatures, reference: &Reference, precisions: &Preci
             let (best_x, chi2_min) =
                 profile.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((e.axis.origin(), chi2_off));
             let support = off_left_out.iter().zip(&min_left_out).map(|(a, b)| a - b).fold(Real::INFINITY, Real::min);
-            EffectStat { chi2_off, chi2_min, best_x, support: support.max(0.0), profile }
+            let deviance = chi2_min + precisions.log_det_excess(e.family);
+            EffectStat { chi2_off, chi2_min, deviance, best_x, support: support.max(0.0), profile }
         })
         .collect();
     CaseStat { baseline_chi2, effects }
