@@ -46,14 +46,20 @@ pub struct RunOutcome {
     pub out: PathBuf,
 }
 
-/// Runs a loaded scenario.
+/// Runs a loaded scenario, everything in a thread pool of its own (so a run
+/// started from inside another pool, as a diagnosis starts many, never
+/// waits on that pool's workers).
 pub fn run(loaded: &LoadedScenario, options: &RunOptions) -> anyhow::Result<RunOutcome> {
+    let threads = if options.threads > 0 { options.threads } else { loaded.scenario.simulation.threads };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    pool.install(|| run_in(&pool, loaded, options))
+}
+
+fn run_in(pool: &rayon::ThreadPool, loaded: &LoadedScenario, options: &RunOptions) -> anyhow::Result<RunOutcome> {
     let (mut world, mut rig, mut schedule, warnings) = match &options.resume {
         Some(path) => resume(loaded, path)?,
         None => prepare(loaded)?,
     };
-    let threads = if options.threads > 0 { options.threads } else { loaded.scenario.simulation.threads };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     prepare_output(&options.out, options.overwrite, !options.records_only)?;
     if options.print_warnings {
         for w in &warnings {
@@ -74,7 +80,7 @@ pub fn run(loaded: &LoadedScenario, options: &RunOptions) -> anyhow::Result<RunO
     let start = Instant::now();
     let mut status = "completed";
     let mut blowup = None;
-    pool.install(|| -> anyhow::Result<()> {
+    (|| -> anyhow::Result<()> {
         while world.time < duration - 0.5 * world.dt {
             if world.time >= schedule.next_sample - 0.5 * world.dt {
                 if let Some(values) = rig.sample(&world) {
@@ -114,7 +120,7 @@ pub fn run(loaded: &LoadedScenario, options: &RunOptions) -> anyhow::Result<RunO
             }
         }
         Ok(())
-    })?;
+    })()?;
     let loop_seconds = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
     if let Some(values) = rig.sample(&world) {

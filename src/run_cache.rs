@@ -16,6 +16,9 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// Stack of a run's own thread (the main thread's default).
+const RUN_STACK: usize = 8 << 20;
+
 /// Runs through a cache folder.
 #[derive(Debug, Clone)]
 pub struct RunCache {
@@ -69,7 +72,18 @@ impl RunCache {
             records_only: true,
             ..Default::default()
         };
-        let outcome = run(loaded, &options);
+        // On a thread of its own: a rayon worker that waits for a run's own
+        // pool steals other queued runs meanwhile, on the same stack, and
+        // enough of them nested overflow it.
+        let outcome = std::thread::scope(|scope| {
+            std::thread::Builder::new()
+                .name("ballast-run".into())
+                .stack_size(RUN_STACK)
+                .spawn_scoped(scope, || run(loaded, &options))
+                .map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the run panicked"))))
+        })
+        .map_err(|e| anyhow::anyhow!("cannot start a run thread: {e}"))
+        .and_then(|r| r);
         let finished = match &outcome {
             Ok(o) => o.summary["status"] == "test complete",
             Err(_) => false,
@@ -99,7 +113,6 @@ pub fn key(loaded: &LoadedScenario, resume: Option<&Path>) -> anyhow::Result<Str
     h.update(loaded.text.as_bytes());
     for file in referenced_files(loaded) {
         let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
-        h.update(file.display().to_string().as_bytes());
         h.update(blake3::hash(&bytes).as_bytes());
     }
     if let Some(specimen) = resume {

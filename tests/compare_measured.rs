@@ -169,3 +169,37 @@ fn simulated_curves_are_checked_like_measured_ones() {
     assert!(message.contains("runs/a/series.csv"), "{message}");
     assert!(message.contains("column 'lateral_force_kN'"), "{message}");
 }
+
+/// A `repeat` column tells repeats of one test apart: each (key, repeat) is
+/// a curve of its own, labelled with its repeat.
+#[test]
+fn repeats_split_into_curves_of_their_own() {
+    let path = file(
+        "repeats",
+        "target_normal_stress_kPa,repeat,shear_displacement_mm,shear_stress_kPa\n\
+         100,1,0,0\n100,1,1,50\n100,2,0,0\n100,2,1,55\n200,1,0,0\n200,1,1,90\n200,2,0,0\n200,2,1,95\n",
+    );
+    let data = MeasuredData::read(&path, RigKind::DirectShear, None).unwrap();
+    fs::remove_file(&path).unwrap();
+    let labels: Vec<String> = data.curves().iter().map(Curve::label).collect();
+    assert_eq!(labels, ["100 kPa, repeat 1", "100 kPa, repeat 2", "200 kPa, repeat 1", "200 kPa, repeat 2"]);
+    assert_eq!(data.curves()[1].values(&Channel::new("shear_stress", "kPa")).unwrap(), &[0.0, 55.0]);
+}
+
+/// Bad repeats are named with the column and what is wrong: one repeat
+/// only, repeats of unequal length, curves repeated unequally often.
+#[test]
+fn bad_repeats_are_refused_with_the_reason() {
+    let (path, message) = shear_error("one_repeat", "repeat,shear_displacement_mm,shear_stress_kPa\n1,0,0\n1,1,50\n1,2,60\n");
+    assert!(message.contains(&path) && message.contains("column 'repeat'"), "{message}");
+    assert!(message.contains("every curve has one repeat"), "{message}");
+    let (_, message) =
+        shear_error("unequal", "repeat,shear_displacement_mm,shear_stress_kPa\n1,0,0\n1,1,50\n1,2,60\n2,0,0\n2,1,52\n");
+    assert!(message.contains("repeats of unequal length") && message.contains("3 rows") && message.contains("2"), "{message}");
+    let (_, message) = shear_error(
+        "uneven",
+        "target_normal_stress_kPa,repeat,shear_displacement_mm,shear_stress_kPa\n\
+         100,1,0,0\n100,1,1,50\n100,2,0,0\n100,2,1,55\n200,1,0,0\n200,1,1,90\n",
+    );
+    assert!(message.contains("the curve 200 kPa has 1 repeats") && message.contains("same number of repeats"), "{message}");
+}

@@ -17,6 +17,7 @@ use super::noise::MeasurementNoise;
 use super::statistic::{CaseStat, Family, LabVariance, ModelFeatures, Precisions, Reference, evaluate};
 use crate::math::Real;
 use rand::SeedableRng;
+use rand_distr::Distribution;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -312,11 +313,19 @@ fn simulated(
                 }
                 _ => e.shift_at(x, &reference),
             };
+            // The true effect differs from what the trials predict as a
+            // real one would: by the family's prediction error.
+            let stray = reference.specimen_cov.scaled(lab.specimen_factor * e.family.prediction_error(reference.n as Real));
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5000 + g as u64);
             (0..draws)
                 .filter_map(|_| {
                     let f = pseudo_lab(model, layout, noise, group, lab.specimen_factor, &mut rng)?;
-                    let f: Vec<Real> = f.iter().zip(&shift).map(|(a, b)| a + b).collect();
+                    let eta = stray.sample(&mut rng);
+                    // ... and by a specimen's own share of the effect's size.
+                    let xi: Real = rand_distr::StandardNormal.sample(&mut rng);
+                    let size = 1.0 + e.spread.sqrt() * xi;
+                    let f: Vec<Real> =
+                        f.iter().zip(&shift).zip(&eta).map(|((a, b), c)| a + size * b + c).collect();
                     Some(evaluate(model, &reference, &precisions, &f))
                 })
                 .collect::<Vec<_>>()

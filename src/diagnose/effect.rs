@@ -52,15 +52,7 @@ pub trait Effect: Sync {
     fn needs_new_specimen(&self) -> bool {
         false
     }
-    /// Whether it acts while the specimen is deposited and compacted (wall
-    /// friction holds the stones up as they settle): its trials then prepare
-    /// a specimen under it, with the baseline's seed (common random numbers),
-    /// rather than continue the baseline's. A rig whose preparation leaves it
-    /// out (the direct shear box prepares without cohesion) gives such a
-    /// trial the baseline's specimen again, as its probe run shows.
-    fn acts_during_preparation(&self) -> bool {
-        false
-    }
+
     /// For an effect that needs a specimen of its own: the overrides that
     /// prepare one specimen every strength can continue (bonds prepared
     /// unbreakable, then given each trial's strength), so a fit prepares
@@ -71,22 +63,28 @@ pub trait Effect: Sync {
 }
 
 /// How an effect's trials get their specimens.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum TrialSpecimen {
-    /// They continue the baseline's prepared specimen.
+    /// They continue the baseline's prepared specimen: the effect leaves the
+    /// preparation as it was.
     Baseline,
-    /// Each prepares its own, with the baseline's seed.
+    /// Each prepares its own, with the baseline's seed (common random
+    /// numbers): the effect acts while the specimen is deposited and
+    /// compacted (wall friction holds stones up as they settle, stiffer
+    /// contacts pack otherwise), or makes stones of another shape.
     Fresh,
     /// All continue one specimen prepared with these overrides.
     Shared(Vec<String>),
 }
 
-/// How `effect`'s trials on `scenario` get their specimens.
+/// How `effect`'s trials on `scenario` get their specimens, as far as the
+/// effect alone says: whether it changes the preparation is for the runs to
+/// show (see `model`), so an effect that might is tried as `Baseline` first.
 pub fn trial_specimen(effect: &dyn Effect, scenario: &LoadedScenario) -> TrialSpecimen {
     match (effect.needs_new_specimen(), effect.shared_specimen(scenario)) {
         (true, Some(overrides)) => TrialSpecimen::Shared(overrides),
         (true, None) => TrialSpecimen::Fresh,
-        (false, _) if effect.acts_during_preparation() => TrialSpecimen::Fresh,
         (false, _) => TrialSpecimen::Baseline,
     }
 }

@@ -3,6 +3,7 @@
 //! and quadratic forms with their inverse.
 
 use crate::math::Real;
+use rand_distr::Distribution;
 
 /// A square matrix, row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,6 +79,21 @@ impl Matrix {
             }
             ridge = if ridge == 0.0 { 1e-9 * scale } else { ridge * 10.0 };
         }
+    }
+
+    /// A draw from the zero-mean Gaussian with this covariance (its Cholesky
+    /// factor times independent standard normals).
+    pub fn sample(&self, rng: &mut impl rand::Rng) -> Vec<Real> {
+        let scale = (self.diag().iter().sum::<Real>() / self.n.max(1) as Real).max(Real::MIN_POSITIVE);
+        let mut ridge = 0.0;
+        let l = loop {
+            if let Some(l) = self.cholesky(ridge) {
+                break l;
+            }
+            ridge = if ridge == 0.0 { 1e-9 * scale } else { ridge * 10.0 };
+        };
+        let z: Vec<Real> = (0..self.n).map(|_| rand_distr::StandardNormal.sample(rng)).collect();
+        (0..self.n).map(|i| (0..=i).map(|k| l[(i, k)] * z[k]).sum()).collect()
     }
 
     /// The lower Cholesky factor of `self + ridge I`; None if not positive definite.

@@ -39,7 +39,7 @@ pub mod verdict;
 use crate::compare::Comparison;
 use crate::math::Real;
 use calibration::{Calibration, NULL_DRAWS, calibrate, interval_tolerance, null_cases};
-use effect::{Effect, TrialSpecimen, registry, trial_specimen};
+use effect::{Effect, TrialSpecimen, registry};
 use evaluate::{Evaluation, Evaluator};
 use features::{Layout, Sampled, mean_sampled};
 use linalg::Matrix;
@@ -99,8 +99,14 @@ pub struct EffectResult {
     pub p_value: Real,
     pub supported: bool,
     pub verdict: String,
+    /// Where its trials got their specimens (a preparation the effect
+    /// changes is prepared under it).
+    pub trials_on: TrialSpecimen,
     /// How its trials predicted the specimens' mean.
     pub family: Family,
+    /// How much its size varies between specimens (see
+    /// `statistic::EffectFeatures::spread`).
+    pub spread: Real,
     /// (strength, misfit) at each strength that ran, "off" included.
     pub trials: Vec<(Real, Real)>,
     /// Trials that failed, and why.
@@ -224,7 +230,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
     if candidates.is_empty() {
         anyhow::bail!("no registered effect applies to {}", evaluator.scenario_path.display());
     }
-    let runs = run_round(&evaluator, &model, baseline.clone(), Vec::new(), options.noise_seeds, &candidates)?;
+    let runs = run_round(&evaluator, &model, baseline.clone(), Vec::new(), options.noise_seeds, &candidates, true)?;
     let others = runs.others.clone();
     let specimens: Vec<&Evaluation> = std::iter::once(&baseline).chain(&others).collect();
     let features = ModelFeatures::new(&layout, &runs, &specimens)?;
@@ -264,6 +270,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
     };
     let baseline_error = first.case.baseline_chi2 / layout.names().len() as Real;
     let base_specimens: Vec<Vec<Real>> = first.features.specimens.clone();
+    let spreads: Vec<(String, Real)> = first.features.effects.iter().map(|e| (e.name.clone(), e.spread)).collect();
     let base_samples = first.features.samples.clone();
 
     let user_base = evaluator.base.clone();
@@ -287,10 +294,13 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
                 if candidates.is_empty() {
                     break;
                 }
-                let runs = run_round(&evaluator, &model, current.clone(), others.clone(), 0, &candidates)?;
+                let runs = run_round(&evaluator, &model, current.clone(), others.clone(), 0, &candidates, false)?;
                 let mut features = ModelFeatures::new(&layout, &runs, &specimens)?;
                 features.specimens = base_specimens.clone();
                 features.samples = base_samples.clone();
+                for e in &mut features.effects {
+                    e.spread = spreads.iter().find(|(n, _)| *n == e.name).map_or(0.0, |(_, s)| *s);
+                }
                 analyse(features, &layout, &noise, &lab, &lab_features, &candidates, &model, options)
             }
         };
@@ -314,14 +324,15 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         let effect = registered.iter().find(|e| e.name() == win.name).expect("a registered effect").as_ref();
         let k = a.features.effects.iter().position(|e| e.name == win.name).expect("the winner was fitted");
         let overrides = effect.overrides(&model, win.best);
-        let start = match trial_specimen(effect, &model) {
+        let trials_on = a.features.effects[k].specimen.clone();
+        let start = match &trials_on {
             TrialSpecimen::Baseline => current.specimen.clone(),
             TrialSpecimen::Fresh => None,
-            TrialSpecimen::Shared(preparation) => evaluator.evaluate("shared specimen", &preparation, None)?.specimen,
+            TrialSpecimen::Shared(preparation) => evaluator.evaluate("shared specimen", preparation, None)?.specimen,
         };
         let run = evaluator.evaluate(&format!("applied_{}", win.name), &overrides, start.as_deref())?;
         let confirmation =
-            confirm(&evaluator, effect, &model, win.best, &a.features, &run, &others, &layout, options)?;
+            confirm(&evaluator, effect, &model, win.best, &a.features, &trials_on, &run, &others, &layout, options)?;
         let judged = rejudge(&a, k, &run, &layout, &lab, &lab_features, &confirmation);
         applied.push(Applied {
             name: win.name.clone(),
@@ -486,7 +497,9 @@ fn judge(
         p_value,
         supported,
         verdict,
+        trials_on: e.specimen.clone(),
         family: e.family,
+        spread: e.spread,
         trials,
         failures: e.failures.clone(),
     }
@@ -518,6 +531,7 @@ fn confirm(
     model: &crate::scenario::LoadedScenario,
     strength: Real,
     features: &ModelFeatures,
+    trials_on: &TrialSpecimen,
     applied: &Evaluation,
     others: &[Evaluation],
     layout: &Layout,
@@ -529,7 +543,7 @@ fn confirm(
     let overrides = effect.overrides(model, strength);
     let label = format!("{}_confirm_", effect.name());
     let mut c = Confirmation { specimens: 0, shifts: Vec::new(), specimens_under: Vec::new(), samples: Vec::new() };
-    if trial_specimen(effect, model) == TrialSpecimen::Baseline {
+    if *trials_on == TrialSpecimen::Baseline {
         if let Some(f) = feat(applied) {
             c.shifts.push(f.iter().zip(&features.current).map(|(a, b)| a - b).collect());
         }
@@ -673,7 +687,7 @@ fn refit(
         let effect = registered.iter().find(|e| e.name() == applied[k].name).expect("a registered effect").as_ref();
         let base_specimen = specimens[0].specimen.clone();
         let start = evaluator.evaluate("refit_base", &[], base_specimen.as_deref())?;
-        let runs: ModelRuns = run_round(evaluator, &model, start, others.to_vec(), 0, &[effect])?;
+        let runs: ModelRuns = run_round(evaluator, &model, start, others.to_vec(), 0, &[effect], false)?;
         let features = ModelFeatures::new(layout, &runs, specimens)?;
         let reference = Reference::new(&features, |_| true);
         let lab = LabVariance {
@@ -721,7 +735,9 @@ fn refit(
             p_value: Real::NAN,
             supported: improved,
             verdict,
+            trials_on: e.specimen.clone(),
             family: e.family,
+            spread: e.spread,
             trials,
             failures: e.failures.clone(),
         });

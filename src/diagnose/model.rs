@@ -18,6 +18,7 @@
 use super::effect::{Effect, TrialSpecimen, trial_specimen};
 use super::evaluate::{Evaluation, Evaluator};
 use super::grid::Axis;
+use crate::replay::checkpoint_packing_hash;
 use crate::scenario::LoadedScenario;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -44,6 +45,10 @@ pub struct EffectRuns {
     /// of its range on, prepared alike (how far such a trial drifts from the
     /// baseline's specimen).
     pub probe: Option<Evaluation>,
+    /// For trials that continue the baseline's specimen: the end strengths
+    /// on other specimens, (strength, index into the round's other
+    /// specimens, run).
+    pub spread: Vec<(f64, usize, Evaluation)>,
 }
 
 /// Every run of one round of a diagnosis.
@@ -62,9 +67,15 @@ fn probe_overrides(model: &LoadedScenario) -> Option<Vec<String>> {
     friction.applicable(model).then(|| friction.overrides(model, friction.off(model) * (1.0 + PROBE)))
 }
 
+/// Specimens besides the baseline's that the end strengths of an effect
+/// whose trials continue the baseline's specimen also run on: how its size
+/// varies between specimens.
+const SPREAD_SPECIMENS: usize = 3;
+
 /// Runs the model side of a round: `current` (the current model's run on
 /// the baseline specimen, already made) and, where `others` is empty,
-/// `specimens` more seeds; the probe; and every effect of `effects`.
+/// `specimens` more seeds; the probe; and every effect of `effects`, with
+/// its spread between specimens where `spread`.
 pub fn run_round(
     evaluator: &Evaluator,
     model: &LoadedScenario,
@@ -72,44 +83,76 @@ pub fn run_round(
     others: Vec<Evaluation>,
     specimens: usize,
     effects: &[&dyn Effect],
+    spread: bool,
 ) -> anyhow::Result<ModelRuns> {
     let seed = model.scenario.simulation.seed;
     let specimen = current.specimen.clone();
-    let (others, (probe, effects)) = rayon::join(
+    let (others, probe) = rayon::join(
         || -> anyhow::Result<Vec<Evaluation>> {
             if !others.is_empty() {
                 return Ok(others);
             }
             other_seeds(evaluator, "", &[], seed, specimens)
         },
-        || {
-            rayon::join(
-                || -> anyhow::Result<Option<Evaluation>> {
-                    let Some(overrides) = probe_overrides(model) else { return Ok(None) };
-                    evaluator.evaluate("probe", &overrides, specimen.as_deref()).map(Some)
-                },
-                || {
-                    effects
-                        .par_iter()
-                        .map(|e| effect_runs(evaluator, *e, model, specimen.as_deref()))
-                        .collect::<Vec<_>>()
-                },
-            )
+        || -> anyhow::Result<Option<Evaluation>> {
+            let Some(overrides) = probe_overrides(model) else { return Ok(None) };
+            evaluator.evaluate("probe", &overrides, specimen.as_deref()).map(Some)
         },
     );
-    Ok(ModelRuns { current, others: others?, probe: probe?, effects })
+    let others = others?;
+    let spread_on = if spread { &others[..SPREAD_SPECIMENS.min(others.len())] } else { &[][..] };
+    let effects = effects
+        .par_iter()
+        .map(|e| effect_runs(evaluator, *e, model, specimen.as_deref(), spread_on))
+        .collect::<Vec<_>>();
+    Ok(ModelRuns { current, others, probe: probe?, effects })
 }
 
 /// One effect's trials (and probe, where they prepare their own specimen).
+///
+/// Whether the effect acts during the preparation is read off the runs, not
+/// assumed: the strength at each end of its range is prepared afresh with
+/// the baseline's seed, and where every such specimen is the baseline's
+/// packing, bit for bit (the rig prepares without it: the direct shear box
+/// deposits at its own low friction, without cohesion), the other strengths continue the
+/// baseline's specimen; where one differs (wall friction, stiffer contacts),
+/// every strength prepares its own.
 fn effect_runs(
     evaluator: &Evaluator,
     effect: &dyn Effect,
     model: &LoadedScenario,
     baseline: Option<&Path>,
+    spread_on: &[Evaluation],
 ) -> EffectRuns {
     let (lo, hi) = effect.range(model);
     let axis = Axis { scale: effect.scale(), lo, hi, off: effect.off(model) };
-    let specimen = trial_specimen(effect, model);
+    let grid = axis.grid();
+    let label = |s: f64| format!("{}_{s:.4e}", effect.name());
+    let run = |strength: f64, from: Option<&Path>| -> Result<Evaluation, String> {
+        evaluator.evaluate(&label(strength), &effect.overrides(model, strength), from).map_err(|e| format!("{e:#}"))
+    };
+    let mut specimen = trial_specimen(effect, model);
+    let mut ends: Vec<(f64, Result<Evaluation, String>)> = Vec::new();
+    if specimen == TrialSpecimen::Baseline {
+        // The tried strength farthest from "off" on each side.
+        let mut end_strengths: Vec<f64> = Vec::new();
+        for side in [-1.0, 1.0] {
+            let far = grid.iter().copied().filter(|&s| axis.fraction(s) * side > 0.0);
+            if let Some(s) = far.max_by(|a, b| axis.fraction(*a).abs().total_cmp(&axis.fraction(*b).abs())) {
+                end_strengths.push(s);
+            }
+        }
+        ends = end_strengths.par_iter().map(|&s| (s, run(s, None))).collect();
+        let same = |e: &Evaluation| match (e.specimen.as_deref(), baseline) {
+            (Some(a), Some(b)) => {
+                matches!((checkpoint_packing_hash(a), checkpoint_packing_hash(b)), (Ok(x), Ok(y)) if x == y)
+            }
+            _ => false,
+        };
+        if !ends.iter().all(|(_, e)| e.as_ref().is_ok_and(same)) {
+            specimen = TrialSpecimen::Fresh;
+        }
+    }
     let reference = match &specimen {
         TrialSpecimen::Shared(preparation) => Some(
             evaluator
@@ -123,20 +166,43 @@ fn effect_runs(
         (_, Some(prepared)) => prepared.as_ref().map(|e| e.specimen.clone()).map_err(Clone::clone),
         _ => Ok(None),
     };
-    let grid = axis.grid();
-    let run = |label: String, strength: f64| -> Result<Evaluation, String> {
-        let from = start.clone()?;
-        evaluator.evaluate(&label, &effect.overrides(model, strength), from.as_deref()).map_err(|e| format!("{e:#}"))
-    };
-    let trials: Vec<(f64, Result<Evaluation, String>)> =
-        grid.par_iter().map(|&s| (s, run(format!("{}_{s:.4e}", effect.name()), s))).collect();
+    let trials: Vec<(f64, Result<Evaluation, String>)> = grid
+        .par_iter()
+        .map(|&s| {
+            if let Some((_, done)) = ends.iter().find(|(e, _)| *e == s) {
+                return (s, done.clone());
+            }
+            (s, start.clone().and_then(|from| run(s, from.as_deref())))
+        })
+        .collect();
     let probe = (specimen == TrialSpecimen::Fresh && effect.scale() != super::effect::Scale::Levels)
         .then(|| {
             let direction = axis.sides().first().copied().unwrap_or(1.0).signum();
-            run(format!("{}_probe", effect.name()), axis.at_fraction(direction * PROBE)).ok()
+            run(axis.at_fraction(direction * PROBE), None).ok()
         })
         .flatten();
-    EffectRuns { name: effect.name(), axis, specimen, reference: reference.and_then(Result::ok), trials, probe }
+    // The end strengths on other specimens: continuing theirs, or prepared
+    // under the effect with their seeds.
+    let spread: Vec<(f64, usize, Evaluation)> = if ends.is_empty() {
+        Vec::new()
+    } else {
+        let jobs: Vec<(f64, usize)> =
+            ends.iter().flat_map(|(s, _)| (0..spread_on.len()).map(move |k| (*s, k))).collect();
+        jobs.par_iter()
+            .filter_map(|&(s, k)| {
+                let result = match specimen {
+                    TrialSpecimen::Baseline => run(s, spread_on[k].specimen.as_deref()),
+                    _ => {
+                        let mut set = effect.overrides(model, s);
+                        set.push(format!("simulation.seed={}", model.scenario.simulation.seed + 1 + k as u64));
+                        evaluator.evaluate(&format!("{}_spread", effect.name()), &set, None).map_err(|e| format!("{e:#}"))
+                    }
+                };
+                result.ok().map(|e| (s, k, e))
+            })
+            .collect()
+    };
+    EffectRuns { name: effect.name(), axis, specimen, reference: reference.and_then(Result::ok), trials, probe, spread }
 }
 
 /// The variant `overrides` on `count` new specimens, seeds `seed + 1`

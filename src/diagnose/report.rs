@@ -255,13 +255,13 @@ fn limits_table(d: &Diagnosis) -> anyhow::Result<String> {
 
 fn ranking_table(rows: &[EffectResult]) -> anyhow::Result<String> {
     let mut html = String::from(
-        "<table><tr><th>effect</th><th>best strength</th><th>consistent with the data</th><th>off</th><th>misfit</th><th>reduction</th><th>support</th><th>threshold</th><th>p</th><th>verdict</th><th>signature</th></tr>",
+        "<table><tr><th>effect</th><th>best strength</th><th>consistent with the data</th><th>off</th><th>misfit</th><th>reduction</th><th>support</th><th>threshold</th><th>p</th><th>verdict</th><th>trials</th><th>signature</th></tr>",
     );
     for r in rows {
         let class = if r.supported { " class=\"supported\"" } else { "" };
         write!(
             html,
-            "<tr{class}><td>{}</td><td>{:.4} {}</td><td>{:.4} to {:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:+.4}</td><td>{:.2}</td><td>{:.2}</td><td>{:.3}</td><td>{}</td><td>{}</td></tr>",
+            "<tr{class}><td>{}</td><td>{:.4} {}</td><td>{:.4} to {:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:+.4}</td><td>{:.2}</td><td>{:.2}</td><td>{:.3}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(&r.name),
             r.best,
             escape(&r.unit),
@@ -274,6 +274,7 @@ fn ranking_table(rows: &[EffectResult]) -> anyhow::Result<String> {
             r.threshold,
             r.p_value,
             escape(&r.verdict),
+            escape(&trials_words(r)),
             escape(&r.signature)
         )?;
     }
@@ -367,7 +368,32 @@ pub fn diagnosis_text(d: &Diagnosis) -> String {
 
 fn effect_line(r: &EffectResult) -> String {
     format!(
-        "{:<24} best {:>10.4} {:<12} ({:.4} to {:.4}) misfit {:.3} (reduction {:+.3}, support {:.2} / {:.2}): {}",
-        r.name, r.best, r.unit, r.interval.0, r.interval.1, r.error, r.reduction, r.support, r.threshold, r.verdict
+        "{:<24} best {:>10.4} {:<12} ({:.4} to {:.4}) misfit {:.3} (reduction {:+.3}, support {:.2} / {:.2}; {}): {}",
+        r.name,
+        r.best,
+        r.unit,
+        r.interval.0,
+        r.interval.1,
+        r.error,
+        r.reduction,
+        r.support,
+        r.threshold,
+        trials_words(r),
+        r.verdict
     )
+}
+
+/// Where an effect's trials ran and how they predict, in words.
+pub fn trials_words(r: &EffectResult) -> String {
+    let on = match &r.trials_on {
+        crate::diagnose::effect::TrialSpecimen::Baseline => "on the baseline's specimen (the preparation is unchanged)",
+        crate::diagnose::effect::TrialSpecimen::Fresh => "each prepared under the effect",
+        crate::diagnose::effect::TrialSpecimen::Shared(_) => "on one specimen prepared for them",
+    };
+    let how = match r.family {
+        crate::diagnose::statistic::Family::Corrected { drift } => format!("corrected, drift {drift:.3}"),
+        crate::diagnose::statistic::Family::Smoothed { factor } => format!("a line through the trials, variance {factor:.2}"),
+        crate::diagnose::statistic::Family::AsIs => "taken as they are".to_string(),
+    };
+    format!("trials {on}, {how}, size spread {:.3}", r.spread)
 }

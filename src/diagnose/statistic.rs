@@ -43,6 +43,18 @@ pub enum Family {
 }
 
 impl Family {
+    /// How far a trial's prediction strays from the effect's true mean,
+    /// beyond the specimens' mean's own error, as a share of a specimen's
+    /// variance: the drift of a what-if run, or a fitted surface's error.
+    /// (Taken-as-is trials stray by a whole specimen; see `calibration`.)
+    pub fn prediction_error(self, n: Real) -> Real {
+        match self {
+            Family::Corrected { drift } => drift,
+            Family::Smoothed { factor } => (factor - 1.0 / n).max(0.0),
+            Family::AsIs => 0.0,
+        }
+    }
+
     /// The prediction's variance as a share of a specimen's, for `n` specimens.
     fn factor(self, n: Real) -> Real {
         match self {
@@ -58,6 +70,8 @@ impl Family {
 pub struct EffectFeatures {
     pub name: String,
     pub axis: Axis,
+    /// Where its trials got their specimens.
+    pub specimen: super::effect::TrialSpecimen,
     pub family: Family,
     /// Axis coordinates of the strengths that ran, ascending, the origin
     /// (the current model) among them, and their features.
@@ -70,9 +84,20 @@ pub struct EffectFeatures {
     /// (trials that continue a shared specimen of their own: the baseline's
     /// features minus that specimen's at "off").
     pub reference_shift: Option<Vec<Real>>,
+    /// How much the effect's size varies between specimens: the mean
+    /// squared departure, from 1, of another specimen's shift measured in
+    /// units of the baseline's (its end strengths run on other specimens);
+    /// 0 where not measured. The prediction of a lab's shift d from the
+    /// baseline's then errs by a random multiple of d itself: covariance
+    /// `spread` d d'.
+    pub spread: Real,
     /// Why some trials failed.
     pub failures: Vec<String>,
 }
+
+/// The least spread assumed where it was measured: three other specimens
+/// can agree by chance.
+const SPREAD_FLOOR: Real = 0.01;
 
 impl EffectFeatures {
     /// The prediction of the specimens' mean at profile point `k`, given the
@@ -203,17 +228,16 @@ impl ModelFeatures {
                     current.iter().zip(&off).map(|(c, o)| c - o).collect::<Vec<Real>>()
                 });
                 let levels = e.axis.scale == super::effect::Scale::Levels;
-                let family = match e.specimen {
+                let mut family = match e.specimen {
                     super::effect::TrialSpecimen::Baseline => family_of(drift),
                     super::effect::TrialSpecimen::Shared(_) if reference_shift.is_some() => family_of(drift),
-                    super::effect::TrialSpecimen::Fresh if !levels => {
-                        match family_of(e.probe.as_ref().and_then(drift_of)) {
-                            Family::AsIs => Family::Smoothed { factor: SMOOTHED_FACTOR },
-                            corrected => corrected,
-                        }
-                    }
+                    super::effect::TrialSpecimen::Fresh if !levels => family_of(e.probe.as_ref().and_then(drift_of)),
                     _ => Family::AsIs,
                 };
+                // Fresh trials that the probe shows on specimens of their own
+                // (a preparation the effect changes) are smoothed, not taken
+                // one by one.
+                let smoothed = family == Family::AsIs && !levels;
                 let mut nodes = vec![(e.axis.origin(), current.clone())];
                 let mut failures = Vec::new();
                 for (strength, run) in &e.trials {
@@ -230,20 +254,50 @@ impl ModelFeatures {
                     }
                 }
                 nodes.sort_by(|a, b| a.0.total_cmp(&b.0));
+                // Specimens behind each node: a smoothed effect's end
+                // strengths also ran on other seeds, each a specimen prepared
+                // under it like the trial's, and their mean is the node.
+                let mut counts = vec![1usize; nodes.len()];
+                if smoothed {
+                    for (strength, _, run) in &e.spread {
+                        let x = e.axis.to(*strength);
+                        if let (Some(k), Some(f)) = (nodes.iter().position(|(nx, _)| *nx == x), features(run)) {
+                            let c = counts[k] as Real;
+                            for (v, new) in nodes[k].1.iter_mut().zip(&f) {
+                                *v = (*v * c + new) / (c + 1.0);
+                            }
+                            counts[k] += 1;
+                        }
+                    }
+                }
                 let xs: Vec<Real> = nodes.iter().map(|n| n.0).collect();
                 let points = profile_points(&xs, levels);
-                let weights = match family {
-                    Family::Smoothed { .. } => smoothing_weights(&xs, e.axis.origin(), &points),
-                    _ => Vec::new(),
-                };
+                let weights =
+                    if smoothed { smoothing_weights(&xs, &counts, e.axis.origin(), &points) } else { Vec::new() };
+                if smoothed {
+                    // The prediction's variance, at the point where it is
+                    // largest: the mean's 1/n and each node's weight squared
+                    // over its specimens.
+                    let spread = weights
+                        .iter()
+                        .map(|w| w.iter().zip(&counts).map(|(v, c)| v * v / *c as Real).sum::<Real>())
+                        .fold(0.0, Real::max);
+                    family = Family::Smoothed { factor: 1.0 / n + spread };
+                }
+                // A smoothed effect's specimens already carry how its size
+                // varies from one to the next.
+                let spread =
+                    if smoothed { 0.0 } else { spread_of(e, &nodes, &current, specimens, &features, &precision) };
                 EffectFeatures {
                     name: e.name.to_string(),
                     axis: e.axis,
+                    specimen: e.specimen.clone(),
                     family,
                     nodes,
                     points,
                     weights,
                     reference_shift,
+                    spread,
                     failures,
                 }
             })
@@ -251,6 +305,8 @@ impl ModelFeatures {
         if std::env::var("BALLAST_DEBUG_SHIFTS").is_ok() {
             let sd: Vec<Real> = (0..current.len()).map(|i| cov[(i, i)].sqrt()).collect();
             eprintln!("names: {:?}", layout.names());
+            let m = mean_of(&refs);
+            eprintln!("cv: {:?}", m.iter().zip(&sd).map(|(a, b)| format!("{:.3}/{:.3}", a, b)).collect::<Vec<_>>());
             for e in effects.iter().map(|e: &EffectFeatures| e) {
                 for (x, f) in &e.nodes {
                     let z: Vec<String> = f.iter().zip(&current).zip(&sd).map(|((a, b), s)| format!("{:+.1}", (a - b) / s)).collect();
@@ -262,48 +318,56 @@ impl ModelFeatures {
     }
 }
 
-/// The variance of a smoothed prediction as a share of a specimen's: a
-/// quadratic through "off" fitted to five trials has an average leverage of
-/// 2/5; with the mean's own 1/n this is about half a specimen's.
-const SMOOTHED_FACTOR: Real = 0.5;
-
-/// For each profile point, the weights of the nodes (those away from the
-/// origin) in a least-squares quadratic through the origin, y = a u + b u^2
-/// (u the signed distance from the origin on the axis), so that a
-/// prediction is sum_k w_k (node_k - mean). Where fewer than three nodes ran,
-/// a line.
-fn smoothing_weights(xs: &[Real], origin: Real, points: &[ProfilePoint]) -> Vec<Vec<Real>> {
-    let u: Vec<Real> = xs.iter().map(|x| x - origin).collect();
-    let active: Vec<usize> = (0..u.len()).filter(|&k| u[k] != 0.0).collect();
-    let quadratic = active.len() >= 3;
-    // Normal equations of the basis (u, u^2), or (u) alone.
-    let basis = |v: Real| if quadratic { vec![v, v * v] } else { vec![v] };
-    let m = basis(1.0).len();
-    let mut gram = vec![vec![0.0; m]; m];
-    for &k in &active {
-        let b = basis(u[k]);
-        for i in 0..m {
-            for j in 0..m {
-                gram[i][j] += b[i] * b[j];
-            }
+/// How much an effect's size varies between specimens (see
+/// [`EffectFeatures::spread`]): each other specimen's shift at an end
+/// strength projected on the baseline's (in the specimens' metric).
+fn spread_of(
+    e: &super::model::EffectRuns,
+    nodes: &[(Real, Vec<Real>)],
+    current: &[Real],
+    specimens: &[&super::evaluate::Evaluation],
+    features: &dyn Fn(&super::evaluate::Evaluation) -> Option<Vec<Real>>,
+    precision: &Matrix,
+) -> Real {
+    let mut squares = Vec::new();
+    for (strength, k, run) in &e.spread {
+        let Some((_, at)) = nodes.iter().find(|(x, _)| *x == e.axis.to(*strength)) else { continue };
+        let (Some(f), Some(off)) = (features(run), specimens.get(k + 1).and_then(|s| features(s))) else { continue };
+        let base: Vec<Real> = at.iter().zip(current).map(|(a, b)| a - b).collect();
+        let other: Vec<Real> = f.iter().zip(&off).map(|(a, b)| a - b).collect();
+        let pb = precision.apply(&base);
+        let size: Real = base.iter().zip(&pb).map(|(a, b)| a * b).sum();
+        if size > 0.0 {
+            let c = other.iter().zip(&pb).map(|(a, b)| a * b).sum::<Real>() / size;
+            squares.push((c - 1.0).powi(2));
         }
     }
-    let inverse = |g: &[Vec<Real>]| -> Option<Vec<Vec<Real>>> {
-        if m == 1 {
-            return (g[0][0] > 0.0).then(|| vec![vec![1.0 / g[0][0]]]);
-        }
-        let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
-        (det.abs() > 1e-300).then(|| vec![vec![g[1][1] / det, -g[0][1] / det], vec![-g[1][0] / det, g[0][0] / det]])
-    };
-    let Some(inv) = inverse(&gram) else { return vec![vec![0.0; xs.len()]; points.len()] };
+    if squares.is_empty() { 0.0 } else { (squares.iter().sum::<Real>() / squares.len() as Real).max(SPREAD_FLOOR) }
+}
+
+/// For each profile point, the weights of the nodes in a least-squares
+/// line through the origin, y = a u (u the signed distance from the origin
+/// on the axis), fitted to the nodes on the point's side of the origin alone
+/// (an effect need not act alike both ways: softer contacts settle a box,
+/// stiffer ones hardly change it), so that a prediction is
+/// sum_k w_k (node_k - mean). A line, not a curve: every trial is a specimen
+/// of its own, and a more flexible fit through their scatter mimics other
+/// effects' patterns (measured: a quadratic made wall friction explain lower
+/// stone friction on the quick shear box).
+fn smoothing_weights(xs: &[Real], counts: &[usize], origin: Real, points: &[ProfilePoint]) -> Vec<Vec<Real>> {
+    let u: Vec<Real> = xs.iter().map(|x| x - origin).collect();
     points
         .iter()
         .map(|p| {
-            let at = basis(p.x - origin);
+            let at = p.x - origin;
+            let side: Vec<usize> = (0..u.len()).filter(|&k| u[k] * at > 0.0).collect();
+            // Least squares weighted by each node's specimens.
+            let sum_sq: Real = side.iter().map(|&k| counts[k] as Real * u[k] * u[k]).sum();
             let mut w = vec![0.0; xs.len()];
-            for &k in &active {
-                let bk = basis(u[k]);
-                w[k] = (0..m).map(|i| (0..m).map(|j| at[i] * inv[i][j] * bk[j]).sum::<Real>()).sum();
+            if sum_sq > 0.0 {
+                for &k in &side {
+                    w[k] = at * counts[k] as Real * u[k] / sum_sq;
+                }
             }
             w
         })
@@ -477,12 +541,28 @@ impl CaseStat {
 
 /// The chi^2 of `d` and, for each feature k, chi^2 with k left out
 /// (d' P d - (P d)_k^2 / P_kk: the precision of the others is the Schur
-/// complement, so no matrix is inverted again).
-fn chi2_each_left_out(precision: &Matrix, d: &[Real]) -> (Real, Vec<Real>) {
-    let z = precision.apply(d);
+/// complement, so no matrix is inverted again); and the log-determinant
+/// the covariance gains. With a `spread` s of the effect's size along its
+/// shift `shift`, the covariance is C + s shift shift' and its precision
+/// P - s (P shift)(P shift)' / (1 + s shift' P shift) (Sherman & Morrison).
+fn chi2_each_left_out(precision: &Matrix, d: &[Real], spread: Option<(Real, &[Real])>) -> (Real, Vec<Real>, Real) {
+    let mut z = precision.apply(d);
+    let mut diag = precision.diag();
+    let mut log_det = 0.0;
+    if let Some((s, shift)) = spread.filter(|(s, _)| *s > 0.0) {
+        let ps = precision.apply(shift);
+        let q: Real = shift.iter().zip(&ps).map(|(a, b)| a * b).sum();
+        let denominator = 1.0 + s * q;
+        let along: Real = ps.iter().zip(d).map(|(a, b)| a * b).sum();
+        for k in 0..d.len() {
+            z[k] -= s * ps[k] * along / denominator;
+            diag[k] -= s * ps[k] * ps[k] / denominator;
+        }
+        log_det = denominator.ln();
+    }
     let chi2: Real = d.iter().zip(&z).map(|(a, b)| a * b).sum();
-    let left_out = (0..d.len()).map(|k| chi2 - z[k] * z[k] / precision[(k, k)]).collect();
-    (chi2, left_out)
+    let left_out = (0..d.len()).map(|k| chi2 - z[k] * z[k] / diag[k]).collect();
+    (chi2, left_out, log_det)
 }
 
 /// The statistics of lab features `lab` against the model side.
@@ -496,20 +576,27 @@ pub fn evaluate(model: &ModelFeatures, reference: &Reference, precisions: &Preci
         .map(|e| {
             let precision = precisions.of(e.family);
             let origin = e.origin_point();
-            let (chi2_off, off_left_out) = chi2_each_left_out(precision, &diff(&e.predict(origin, reference)));
+            let base = e.predict(origin, reference);
+            let (chi2_off, off_left_out, _) = chi2_each_left_out(precision, &diff(&base), None);
             let mut min_left_out = off_left_out.clone();
             let mut profile = Vec::with_capacity(e.points.len());
+            let mut best = (e.axis.origin(), chi2_off, 0.0);
             for (k, p) in e.points.iter().enumerate() {
-                let (chi2, left_out) = chi2_each_left_out(precision, &diff(&e.predict(k, reference)));
+                let prediction = e.predict(k, reference);
+                let shift: Vec<Real> = prediction.iter().zip(&base).map(|(a, b)| a - b).collect();
+                let (chi2, left_out, log_det) =
+                    chi2_each_left_out(precision, &diff(&prediction), Some((e.spread, &shift)));
                 profile.push((p.x, chi2));
+                if chi2 < best.1 {
+                    best = (p.x, chi2, log_det);
+                }
                 for (m, v) in min_left_out.iter_mut().zip(left_out) {
                     *m = m.min(v);
                 }
             }
-            let (best_x, chi2_min) =
-                profile.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((e.axis.origin(), chi2_off));
+            let (best_x, chi2_min, log_det) = best;
             let support = off_left_out.iter().zip(&min_left_out).map(|(a, b)| a - b).fold(Real::INFINITY, Real::min);
-            let deviance = chi2_min + precisions.log_det_excess(e.family);
+            let deviance = chi2_min + log_det + precisions.log_det_excess(e.family);
             EffectStat { chi2_off, chi2_min, deviance, best_x, support: support.max(0.0), profile }
         })
         .collect();

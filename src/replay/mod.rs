@@ -5,4 +5,10 @@ pub mod checkpoint;
 pub mod state_hash;
 
 pub use checkpoint::{Checkpoint, CheckpointView, Schedule};
-pub use state_hash::state_hash;
+pub use state_hash::{packing_hash, state_hash};
+
+/// The packing hash of the world a checkpoint holds (see [`packing_hash`]):
+/// two specimens are the same packing if and only if these agree.
+pub fn checkpoint_packing_hash(path: &std::path::Path) -> anyhow::Result<String> {
+    Ok(packing_hash(&Checkpoint::<crate::rig::Rig>::load(path)?.world))
+}

@@ -35,6 +35,27 @@ pub fn state_hash(world: &World) -> String {
     h.finalize().to_hex().to_string()
 }
 
+/// BLAKE3 of where everything is and how it moves (stone and structure
+/// poses and velocities), leaving out what the contact laws make of it
+/// (forces, spring histories): two specimens prepared alike but checkpointed
+/// under other test laws, which cap their springs differently as the test
+/// begins, hash alike.
+pub fn packing_hash(world: &World) -> String {
+    let mut h = blake3::Hasher::new();
+    let s = &world.stones;
+    h.update(&world.step_count.to_le_bytes());
+    for list in [&s.position, &s.velocity, &s.angular_velocity] {
+        vectors(&mut h, list);
+    }
+    quaternions(&mut h, &s.orientation);
+    for structure in &world.structures.list {
+        let body = &world.structures.physics.bodies[structure.body];
+        vectors(&mut h, &[body.position().translation, body.linvel(), body.angvel()]);
+        quaternions(&mut h, &[body.position().rotation]);
+    }
+    h.finalize().to_hex().to_string()
+}
+
 fn vectors(h: &mut blake3::Hasher, list: &[Vec3]) {
     for v in list {
         for c in v.to_array() {

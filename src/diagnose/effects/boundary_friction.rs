@@ -35,7 +35,4 @@ impl Effect for BoundaryFriction {
     fn overrides(&self, scenario: &LoadedScenario, strength: f64) -> Vec<String> {
         wall_rows(scenario).into_iter().map(|k| format!("interaction.{k}.friction={strength}")).collect()
     }
-    fn acts_during_preparation(&self) -> bool {
-        true
-    }
 }

@@ -36,9 +36,4 @@ impl Effect for Cohesion {
             .map(|k| format!("interaction.{k}.cohesion_energy_density={strength}"))
             .collect()
     }
-    /// Moist or fouled stones stick while they are placed, unless the rig
-    /// prepares without cohesion (the direct shear and cyclic boxes do).
-    fn acts_during_preparation(&self) -> bool {
-        true
-    }
 }

@@ -1,0 +1,192 @@
+//! Hidden-effect and null tests of `diagnose`, one binary so that every
+//! diagnosis of a rig shares its model side through one run cache: the
+//! "measured" curves come from a run with an effect the model lacks (on lab
+//! specimen seed 99 or 98, outside the model's seeds and its null cases'),
+//! with Gaussian noise on the recorded channels. What each test asserts is
+//! what the diagnosis claims at its calibrated rates (5 % false positives,
+//! detection in 90 % of cases at the stated limit): each hidden effect here
+//! lies above its rig's stated detection limit (the limits are in README),
+//! so a failure is one of the 10 % the method allows only if the limit was
+//! honest; the benchmark (bench/diagnosis_matrix.sh) measures those rates on
+//! many cases.
+
+mod common;
+
+use ballast::compare::MeasuredData;
+use ballast::diagnose::evaluate::{Evaluator, rig_kind};
+use ballast::diagnose::verdict::Kind;
+use ballast::diagnose::{DiagnoseOptions, Diagnosis, EffectResult, diagnose};
+use ballast::scenario;
+use common::measured::measured;
+use std::path::{Path, PathBuf};
+
+fn scenario(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
+}
+
+/// The run cache every diagnosis of this binary shares (its build is in
+/// every key, so a rebuilt binary never reads another's runs).
+fn cache() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join("diagnose_cache")
+}
+
+const DIRECT_SHEAR: &str = "direct_shear_quick.toml";
+const NOISY: [&str; 2] = ["shear_stress_kPa", "vertical_displacement_mm"];
+
+/// A diagnosis of `scenario_name` with `base` overrides (the user's `--set`).
+fn run_diagnosis(scenario_name: &str, base: &[&str], file: &Path, rounds: usize) -> Diagnosis {
+    let path = scenario(scenario_name);
+    let base: Vec<String> = base.iter().map(|s| s.to_string()).collect();
+    let loaded = scenario::load(&path, &base).unwrap();
+    let data = MeasuredData::read(file, rig_kind(&loaded).unwrap(), None).unwrap();
+    let evaluator = Evaluator::new(&path, base, data, &cache()).unwrap();
+    let d = diagnose(evaluator, &DiagnoseOptions { rounds, ..Default::default() }).unwrap();
+    println!("{}", ballast::diagnose::report::diagnosis_text(&d));
+    d
+}
+
+/// The first round's best-ranked effect, asserted to be `name` and supported.
+fn supported_first<'a>(d: &'a Diagnosis, name: &str) -> &'a EffectResult {
+    let ranking = &d.rounds[0].ranking;
+    let first = &ranking[0];
+    assert_eq!(first.name, name, "ranking: {:?}", ranking.iter().map(|r| (&r.name, r.error)).collect::<Vec<_>>());
+    assert!(first.supported, "{name} is first but not supported: {}", first.verdict);
+    first
+}
+
+fn no_effect_supported(d: &Diagnosis) {
+    let supported: Vec<&String> =
+        d.rounds.iter().flat_map(|r| r.ranking.iter().filter(|e| e.supported).map(|e| &e.name)).collect();
+    assert!(supported.is_empty(), "effects supported on null data: {supported:?}");
+    assert!(d.applied.is_empty());
+    assert!(matches!(d.kind, Kind::Agrees | Kind::CannotTell), "{}", d.verdict);
+    assert!(!d.verdict.contains("no effect is needed"), "{}", d.verdict);
+}
+
+/// Hidden rolling resistance (EPSD, mu_r = 0.3, 60 % of its range; the quick
+/// box's stated limit is 55 %): ranked first and supported, its interval
+/// holding 0.3 and not "off", and with it on the misfit falls within the
+/// floor.
+#[test]
+fn hidden_rolling_resistance_is_ranked_first_and_recovered() {
+    let file = measured(
+        "rolling",
+        &scenario(DIRECT_SHEAR),
+        &["simulation.seed=99", "interaction.0.rolling=epsd", "interaction.0.rolling_friction=0.3"],
+        &NOISY,
+        0.02,
+    );
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
+    let first = supported_first(&d, "rolling_resistance");
+    let (lo, hi) = first.interval;
+    assert!(lo <= 0.3 && 0.3 <= hi, "mu_r = 0.3 outside the fitted interval {lo:.3} to {hi:.3}");
+    assert!(lo > first.off, "the interval {lo:.3} to {hi:.3} reaches 'off'");
+    assert_eq!(d.kind, Kind::Explained, "{}", d.verdict);
+    assert!(d.final_error <= d.floor, "misfit {} after applying it, floor {}", d.final_error, d.floor);
+}
+
+/// The same hidden case with its noise doubled (4 %): the windowed features
+/// and the covariance misfit, which carries the noise it reads off the
+/// curve, give the same verdict.
+#[test]
+fn doubling_the_noise_keeps_the_verdict() {
+    let file = measured(
+        "rolling_noisier",
+        &scenario(DIRECT_SHEAR),
+        &["simulation.seed=99", "interaction.0.rolling=epsd", "interaction.0.rolling_friction=0.3"],
+        &NOISY,
+        0.04,
+    );
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
+    supported_first(&d, "rolling_resistance");
+    assert_eq!(d.kind, Kind::Explained, "{}", d.verdict);
+}
+
+/// No hidden effect: the same physics on another specimen. No effect may
+/// be supported, and the verdict never says "no effect is needed".
+#[test]
+fn null_data_support_no_effect() {
+    let file = measured("null", &scenario(DIRECT_SHEAR), &["simulation.seed=99"], &NOISY, 0.02);
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
+    no_effect_supported(&d);
+}
+
+/// A direct shear file of one curve without the `target_normal_stress_kPa`
+/// column is the scenario's one normal stress: it loads and is diagnosed.
+#[test]
+fn a_single_curve_without_its_key_column_is_diagnosed() {
+    let file = measured("unkeyed", &scenario(DIRECT_SHEAR), &["simulation.seed=99"], &NOISY, 0.02);
+    let text = std::fs::read_to_string(&file).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let keep: Vec<usize> = (0..header.len()).filter(|&k| header[k] != "target_normal_stress_kPa").collect();
+    let pick = |line: &str| {
+        let cells: Vec<&str> = line.split(',').collect();
+        keep.iter().map(|&k| cells[k]).collect::<Vec<_>>().join(",")
+    };
+    let body: Vec<String> = std::iter::once(pick(&header.join(","))).chain(lines.map(pick)).collect();
+    std::fs::write(&file, body.join("\n") + "\n").unwrap();
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
+    assert_eq!(d.scatter.features[0], "pre-peak stiffness", "one unkeyed curve: {:?}", d.scatter.features);
+    no_effect_supported(&d);
+}
+
+/// The measured shear stress carries an oscillation no registered effect
+/// can make, x (1 + 0.4 sin(6 pi u / u_max)) (a loading frame's stick-slip,
+/// say): the verdict must not claim the data explained or agreeing.
+#[test]
+fn data_with_an_unregistered_effect_get_an_honest_verdict() {
+    let file = measured("oscillation", &scenario(DIRECT_SHEAR), &["simulation.seed=99"], &NOISY, 0.02);
+    let text = std::fs::read_to_string(&file).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (u, tau) = (
+        header.iter().position(|h| *h == "shear_displacement_mm").unwrap(),
+        header.iter().position(|h| *h == "shear_stress_kPa").unwrap(),
+    );
+    let mut rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let u_max = rows.iter().map(|r| r[u]).fold(0.0, f64::max);
+    for r in &mut rows {
+        r[tau] *= 1.0 + 0.4 * (6.0 * std::f64::consts::PI * r[u] / u_max).sin();
+    }
+    let body: Vec<String> =
+        rows.iter().map(|r| r.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(",")).collect();
+    std::fs::write(&file, format!("{}\n{}\n", header.join(","), body.join("\n"))).unwrap();
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
+    assert!(
+        matches!(d.kind, Kind::Unexplained | Kind::PartlyExplained | Kind::NotExplained),
+        "verdict: {}",
+        d.verdict
+    );
+}
+
+/// Measured curve keys the scenario cannot match are refused, naming the
+/// file, the column and what is allowed: a push test file split by a curve
+/// column, and an unkeyed direct shear curve measured at another stress.
+#[test]
+fn curve_keys_that_match_no_scenario_value_are_refused() {
+    let dir = std::env::temp_dir().join(format!("ballast_diagnose_keys_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let push = dir.join("push.csv");
+    std::fs::write(&push, "frequency_Hz,lateral_displacement_mm,lateral_force_kN\n5,0,0\n5,1,1\n5,2,2\n10,0,0\n10,1,1\n10,2,2\n")
+        .unwrap();
+    let loaded = scenario::load(&scenario("push_test_quick.toml"), &[]).unwrap();
+    let data = MeasuredData::read(&push, rig_kind(&loaded).unwrap(), Some("frequency_Hz")).unwrap();
+    let message = Evaluator::new(&scenario("push_test_quick.toml"), Vec::new(), data, &dir.join("cache"))
+        .err()
+        .expect("a push test has no loading a curve key sets")
+        .to_string();
+    assert!(message.contains(&push.display().to_string()) && message.contains("column 'frequency_Hz'"), "{message}");
+    assert!(message.contains("match no value of the scenario"), "{message}");
+    let shear = dir.join("shear.csv");
+    std::fs::write(&shear, "shear_displacement_mm,shear_stress_kPa,normal_stress_kPa\n0,0,200\n1,50,200\n2,90,201\n").unwrap();
+    let loaded = scenario::load(&scenario(DIRECT_SHEAR), &[]).unwrap();
+    let data = MeasuredData::read(&shear, rig_kind(&loaded).unwrap(), None).unwrap();
+    let message = Evaluator::new(&scenario(DIRECT_SHEAR), Vec::new(), data, &dir.join("cache"))
+        .err()
+        .expect("a curve at 200 kPa against a scenario at 100")
+        .to_string();
+    assert!(message.contains("column 'normal_stress_kPa'") && message.contains("rig.normal_stress_kpa = 100"), "{message}");
+    assert!(message.contains("--set rig.normal_stress_kpa=200"), "{message}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
