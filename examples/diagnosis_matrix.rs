@@ -63,7 +63,13 @@ const RIGS: [Rig; 4] = [
         subsets: &[&["shear_stress_kPa"], &["shear_stress_kPa", "vertical_displacement_mm"]],
         thin: 3,
     },
-    Rig { name: "push_test", scenario: "scenarios/push_test_quick.toml", keys: None, subsets: &[&["lateral_force_kN"]], thin: 4 },
+    Rig {
+        name: "push_test",
+        scenario: "scenarios/push_test_quick.toml",
+        keys: None,
+        subsets: &[&["lateral_force_kN"]],
+        thin: 4,
+    },
     Rig {
         name: "cyclic_box",
         scenario: "scenarios/cyclic_box_quick.toml",
@@ -76,7 +82,7 @@ const RIGS: [Rig; 4] = [
 #[derive(Clone, Debug)]
 enum Truth {
     Null,
-    Hidden { effect: String, strength: f64, fraction: f64, limit: Option<f64>, above: bool },
+    Hidden { effect: String, strength: f64, fraction: f64, above: bool },
 }
 
 #[derive(Clone, Debug)]
@@ -151,9 +157,25 @@ fn main() -> anyhow::Result<()> {
             seed
         };
         // The first null case states the rig's detection limits.
-        let first = Case { truth: Truth::Null, seed: next_seed(), noise: 0.02, subset: rig.subsets.len() - 1, thin: false };
+        let first =
+            Case { truth: Truth::Null, seed: next_seed(), noise: 0.02, subset: rig.subsets.len() - 1, thin: false };
         let (first_outcome, first_diagnosis) = run_case(rig, &scenario_path, &cache, &args.out, &first)?;
-        println!("{} limits: {}", rig.name, limits_line(&first_diagnosis));
+        let limits = limits_table(rig.name, &first_diagnosis);
+        println!("{limits}");
+        let _ = writeln!(summary, "{limits}");
+        std::fs::write(
+            args.out.join(format!("calibration_{}.json", rig.name)),
+            serde_json::to_string_pretty(&serde_json::json!({
+                "rig": rig.name,
+                "scenario": rig.scenario,
+                "case": format!("null, lab seed {}, 2 % noise, every recorded channel", first.seed),
+                "scatter": first_diagnosis.scatter,
+                "calibration": first_diagnosis.rounds[0].calibration,
+                "floor": first_diagnosis.floor,
+                "limits": first_diagnosis.limits,
+                "limits_with_remedies": first_diagnosis.limits_with_remedies,
+            }))?,
+        )?;
         let mut cases: Vec<Case> = Vec::new();
         let nulls = if args.quick { 2 } else { args.nulls };
         for k in 1..nulls {
@@ -177,9 +199,13 @@ fn main() -> anyhow::Result<()> {
                 }
                 for (fraction, above) in fractions {
                     let strength = axis.at_fraction(fraction);
-                    let strength = if effect.scale() == ballast::diagnose::effect::Scale::Levels { strength.round() } else { strength };
+                    let strength = if effect.scale() == ballast::diagnose::effect::Scale::Levels {
+                        strength.round()
+                    } else {
+                        strength
+                    };
                     for _ in 0..(if args.quick { 1 } else { args.seeds }) {
-                        let truth = Truth::Hidden { effect: p.name.clone(), strength, fraction, limit: side.fraction, above };
+                        let truth = Truth::Hidden { effect: p.name.clone(), strength, fraction, above };
                         cases.push(variant(rig, truth, next_seed(), k));
                         k += 1;
                     }
@@ -218,7 +244,11 @@ fn main() -> anyhow::Result<()> {
         let _ = writeln!(summary, "{}", rates(rig.name, &outcomes, rig_started.elapsed().as_secs_f64()));
         println!("{}", rates(rig.name, &outcomes, rig_started.elapsed().as_secs_f64()));
     }
-    println!("\n== summary (wall {:.0} s; every case in {}) ==\n{summary}", started.elapsed().as_secs_f64(), args.out.join("cases.tsv").display());
+    println!(
+        "\n== summary (wall {:.0} s; every case in {}) ==\n{summary}",
+        started.elapsed().as_secs_f64(),
+        args.out.join("cases.tsv").display()
+    );
     Ok(())
 }
 
@@ -227,7 +257,7 @@ fn variant(rig: &Rig, truth: Truth, seed: u64, k: usize) -> Case {
     Case {
         truth,
         seed,
-        noise: if k % 2 == 0 { 0.01 } else { 0.04 },
+        noise: if k.is_multiple_of(2) { 0.01 } else { 0.04 },
         subset: k % rig.subsets.len(),
         thin: rig.thin > 1 && k % 3 == 2,
     }
@@ -237,24 +267,54 @@ fn truth_words(t: &Truth) -> String {
     match t {
         Truth::Null => "null".into(),
         Truth::Hidden { effect, strength, fraction, above, .. } => {
-            format!("{effect}={strength:.4} ({:+.2} of range, {})", fraction, if *above { "at/above limit" } else { "below limit" })
+            format!(
+                "{effect}={strength:.4} ({:+.2} of range, {})",
+                fraction,
+                if *above { "at/above limit" } else { "below limit" }
+            )
         }
     }
 }
 
-fn limits_line(d: &Diagnosis) -> String {
-    d.limits
-        .iter()
-        .map(|p| {
-            let sides: Vec<String> = p.sides.iter().map(|s| s.fraction.map_or("none".into(), |f| format!("{f:+.3}"))).collect();
-            format!("{} {}", p.name, sides.join("/"))
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
+/// The rig's detection limits (fraction of each effect's range, per side),
+/// as things stand and with the remedies, as a Markdown table.
+fn limits_table(rig: &str, d: &Diagnosis) -> String {
+    let cell = |p: &ballast::diagnose::power::EffectPower| {
+        p.sides
+            .iter()
+            .map(|s| {
+                let side = if s.direction > 0.0 { "+" } else { "-" };
+                s.fraction.map_or(format!("{side}: none"), |f| format!("{side}{:.2}", f.abs()))
+            })
+            .collect::<Vec<_>>()
+            .join(" / ")
+    };
+    let mut out =
+        format!("{rig} detection limits (fraction of range; none = not within the range)\n| effect | as is |");
+    for r in &d.limits_with_remedies {
+        out.push_str(&format!(" {} |", r.words));
+    }
+    out.push_str("\n|---|---|");
+    for _ in &d.limits_with_remedies {
+        out.push_str("---|");
+    }
+    for (k, p) in d.limits.iter().enumerate() {
+        out.push_str(&format!("\n| {} | {} |", p.name, cell(p)));
+        for r in &d.limits_with_remedies {
+            out.push_str(&format!(" {} |", r.limits.get(k).map_or("-".into(), cell)));
+        }
+    }
+    out
 }
 
 /// Makes the case's measured file and diagnoses it.
-fn run_case(rig: &Rig, scenario_path: &Path, cache: &Path, out: &Path, case: &Case) -> anyhow::Result<(Outcome, Diagnosis)> {
+fn run_case(
+    rig: &Rig,
+    scenario_path: &Path,
+    cache: &Path,
+    out: &Path,
+    case: &Case,
+) -> anyhow::Result<(Outcome, Diagnosis)> {
     let start = Instant::now();
     let model = scenario::load(scenario_path, &[])?;
     let mut overrides = vec![format!("simulation.seed={}", case.seed)];
@@ -294,7 +354,14 @@ fn run_case(rig: &Rig, scenario_path: &Path, cache: &Path, out: &Path, case: &Ca
 
 /// Runs the lab's specimen (through the cache: a lab run is a run like any
 /// other) and writes what the lab records.
-fn make_lab(rig: &Rig, scenario_path: &Path, cache: &Path, overrides: &[String], case: &Case, file: &Path) -> anyhow::Result<()> {
+fn make_lab(
+    rig: &Rig,
+    scenario_path: &Path,
+    cache: &Path,
+    overrides: &[String],
+    case: &Case,
+    file: &Path,
+) -> anyhow::Result<()> {
     let cache = RunCache::open(cache)?;
     let stresses: Vec<Option<f64>> = match rig.keys {
         Some(k) => k.iter().map(|s| Some(*s)).collect(),
@@ -327,15 +394,18 @@ fn make_lab(rig: &Rig, scenario_path: &Path, cache: &Path, overrides: &[String],
             keep.push("target_normal_stress_kPa");
         }
         keep.extend(rig.subsets[case.subset].iter());
-        let index: Vec<usize> = keep.iter().map(|c| head.iter().position(|h| h == c).expect("a recorded channel")).collect();
-        let mut body: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect()).collect();
+        let index: Vec<usize> =
+            keep.iter().map(|c| head.iter().position(|h| h == c).expect("a recorded channel")).collect();
+        let mut body: Vec<Vec<f64>> =
+            lines.map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect()).collect();
         if rig.name == "cyclic_box" {
             // A lab records the permanent settlement once per cycle.
             body = per_cycle(&body, index[0]);
         }
         for (column, &k) in index.iter().enumerate().skip(if rig.keys.is_some() { 2 } else { 1 }) {
             let _ = column;
-            let (lo, hi) = body.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(r[k]), hi.max(r[k])));
+            let (lo, hi) =
+                body.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(r[k]), hi.max(r[k])));
             let normal = Normal::new(0.0, case.noise * (hi - lo)).expect("a finite noise");
             for r in &mut body {
                 r[k] += normal.sample(&mut rng);
@@ -375,13 +445,16 @@ fn rates(rig: &str, outcomes: &[Outcome], seconds: f64) -> String {
     let nulls: Vec<&Outcome> = outcomes.iter().filter(|o| matches!(o.case.truth, Truth::Null)).collect();
     let flagged = |o: &&&Outcome| matches!(o.kind, Kind::Explained | Kind::PartlyExplained | Kind::NotExplained);
     let fp = nulls.iter().filter(flagged).count();
-    let above: Vec<&Outcome> = outcomes.iter().filter(|o| matches!(o.case.truth, Truth::Hidden { above: true, .. })).collect();
-    let below: Vec<&Outcome> = outcomes.iter().filter(|o| matches!(o.case.truth, Truth::Hidden { above: false, .. })).collect();
+    let above: Vec<&Outcome> =
+        outcomes.iter().filter(|o| matches!(o.case.truth, Truth::Hidden { above: true, .. })).collect();
+    let below: Vec<&Outcome> =
+        outcomes.iter().filter(|o| matches!(o.case.truth, Truth::Hidden { above: false, .. })).collect();
     let name = |o: &Outcome| match &o.case.truth {
         Truth::Hidden { effect, .. } => effect.clone(),
         Truth::Null => String::new(),
     };
-    let detected: Vec<&&Outcome> = above.iter().filter(|o| o.supported.contains(&name(o)) && o.first == name(o)).collect();
+    let detected: Vec<&&Outcome> =
+        above.iter().filter(|o| o.supported.contains(&name(o)) && o.first == name(o)).collect();
     let first = above.iter().filter(|o| o.first == name(o)).count();
     let holds = detected.iter().filter(|o| o.interval_holds == Some(true)).count();
     let floor = detected.iter().filter(|o| o.within_floor).count();

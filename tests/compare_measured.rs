@@ -190,16 +190,23 @@ fn repeats_split_into_curves_of_their_own() {
 /// only, repeats of unequal length, curves repeated unequally often.
 #[test]
 fn bad_repeats_are_refused_with_the_reason() {
-    let (path, message) = shear_error("one_repeat", "repeat,shear_displacement_mm,shear_stress_kPa\n1,0,0\n1,1,50\n1,2,60\n");
+    let (path, message) =
+        shear_error("one_repeat", "repeat,shear_displacement_mm,shear_stress_kPa\n1,0,0\n1,1,50\n1,2,60\n");
     assert!(message.contains(&path) && message.contains("column 'repeat'"), "{message}");
     assert!(message.contains("every curve has one repeat"), "{message}");
     let (_, message) =
         shear_error("unequal", "repeat,shear_displacement_mm,shear_stress_kPa\n1,0,0\n1,1,50\n1,2,60\n2,0,0\n2,1,52\n");
-    assert!(message.contains("repeats of unequal length") && message.contains("3 rows") && message.contains("2"), "{message}");
+    assert!(
+        message.contains("repeats of unequal length") && message.contains("3 rows") && message.contains("2"),
+        "{message}"
+    );
     let (_, message) = shear_error(
         "uneven",
         "target_normal_stress_kPa,repeat,shear_displacement_mm,shear_stress_kPa\n\
          100,1,0,0\n100,1,1,50\n100,2,0,0\n100,2,1,55\n200,1,0,0\n200,1,1,90\n",
     );
-    assert!(message.contains("the curve 200 kPa has 1 repeats") && message.contains("same number of repeats"), "{message}");
+    assert!(
+        message.contains("the curve 200 kPa has 1 repeats") && message.contains("same number of repeats"),
+        "{message}"
+    );
 }

@@ -153,11 +153,7 @@ fn data_with_an_unregistered_effect_get_an_honest_verdict() {
         rows.iter().map(|r| r.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(",")).collect();
     std::fs::write(&file, format!("{}\n{}\n", header.join(","), body.join("\n"))).unwrap();
     let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
-    assert!(
-        matches!(d.kind, Kind::Unexplained | Kind::PartlyExplained | Kind::NotExplained),
-        "verdict: {}",
-        d.verdict
-    );
+    assert!(matches!(d.kind, Kind::Unexplained | Kind::PartlyExplained | Kind::NotExplained), "verdict: {}", d.verdict);
 }
 
 /// Measured curve keys the scenario cannot match are refused, naming the
@@ -168,8 +164,11 @@ fn curve_keys_that_match_no_scenario_value_are_refused() {
     let dir = std::env::temp_dir().join(format!("ballast_diagnose_keys_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let push = dir.join("push.csv");
-    std::fs::write(&push, "frequency_Hz,lateral_displacement_mm,lateral_force_kN\n5,0,0\n5,1,1\n5,2,2\n10,0,0\n10,1,1\n10,2,2\n")
-        .unwrap();
+    std::fs::write(
+        &push,
+        "frequency_Hz,lateral_displacement_mm,lateral_force_kN\n5,0,0\n5,1,1\n5,2,2\n10,0,0\n10,1,1\n10,2,2\n",
+    )
+    .unwrap();
     let loaded = scenario::load(&scenario("push_test_quick.toml"), &[]).unwrap();
     let data = MeasuredData::read(&push, rig_kind(&loaded).unwrap(), Some("frequency_Hz")).unwrap();
     let message = Evaluator::new(&scenario("push_test_quick.toml"), Vec::new(), data, &dir.join("cache"))
@@ -179,14 +178,82 @@ fn curve_keys_that_match_no_scenario_value_are_refused() {
     assert!(message.contains(&push.display().to_string()) && message.contains("column 'frequency_Hz'"), "{message}");
     assert!(message.contains("match no value of the scenario"), "{message}");
     let shear = dir.join("shear.csv");
-    std::fs::write(&shear, "shear_displacement_mm,shear_stress_kPa,normal_stress_kPa\n0,0,200\n1,50,200\n2,90,201\n").unwrap();
+    std::fs::write(&shear, "shear_displacement_mm,shear_stress_kPa,normal_stress_kPa\n0,0,200\n1,50,200\n2,90,201\n")
+        .unwrap();
     let loaded = scenario::load(&scenario(DIRECT_SHEAR), &[]).unwrap();
     let data = MeasuredData::read(&shear, rig_kind(&loaded).unwrap(), None).unwrap();
     let message = Evaluator::new(&scenario(DIRECT_SHEAR), Vec::new(), data, &dir.join("cache"))
         .err()
         .expect("a curve at 200 kPa against a scenario at 100")
         .to_string();
-    assert!(message.contains("column 'normal_stress_kPa'") && message.contains("rig.normal_stress_kpa = 100"), "{message}");
+    assert!(
+        message.contains("column 'normal_stress_kPa'") && message.contains("rig.normal_stress_kpa = 100"),
+        "{message}"
+    );
     assert!(message.contains("--set rig.normal_stress_kpa=200"), "{message}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The quick box with clumps defined as a second shape model.
+const SHAPES: &str = "direct_shear_shapes_quick.toml";
+
+/// Hidden particle shape: the lab's stones are 4-sphere tetrahedral clumps,
+/// the model's spheres (peak ~143 kPa against ~90: the shape's trials on
+/// specimens of their own are taken as they are, and this is far above any
+/// limit). Particle shape must rank first at its level 1 (levels are whole,
+/// so the recovery is exact or wrong) and explain the data.
+#[test]
+fn hidden_particle_shape_is_ranked_first_and_recovered() {
+    let file =
+        measured("shape", &scenario(SHAPES), &["simulation.seed=99", "fill.0.shapes={ clump = 1 }"], &NOISY, 0.02);
+    let d = run_diagnosis(SHAPES, &[], &file, 1);
+    let first = supported_first(&d, "particle_shape");
+    assert_eq!(first.best, 1.0, "recovered shape level");
+    assert_eq!(d.applied.len(), 1);
+    assert!(d.final_error <= d.floor, "misfit {} after applying it, floor {}", d.final_error, d.floor);
+}
+
+/// Hidden breakage: the lab's clumps are bonded and break (tensile bond
+/// strength 0.3 MPa, shear 0.48 MPa; ~400 bonds fail, the peak falls from
+/// ~143 to ~104 kPa), the model's clumps are rigid. Breakage must rank
+/// first and its interval hold 0.3 MPa; the trials continue one bonded
+/// specimen referred to the baseline's by that specimen at "off", and the
+/// winner's scatter is re-measured on bonded specimens of its own (bonded
+/// stones scatter more than rigid ones before the peak).
+#[test]
+fn hidden_breakage_is_ranked_first_and_recovered() {
+    let clumps = "fill.0.shapes={ clump = 1 }";
+    let bonds = "shape.1.bonds={ tensile_strength = 3e5, shear_strength = 4.8e5 }";
+    let file = measured("breakage", &scenario(SHAPES), &["simulation.seed=99", clumps, bonds], &NOISY, 0.02);
+    let d = run_diagnosis(SHAPES, &[clumps], &file, 1);
+    let first = supported_first(&d, "breakage");
+    let (lo, hi) = first.interval;
+    assert!(lo <= 3e5 && 3e5 <= hi, "3e5 Pa outside the fitted interval {lo:.3e} to {hi:.3e}");
+}
+
+/// Two hidden effects, rolling resistance (EPSD, mu_r = 0.3) and 2.5 x
+/// stiffer contacts (E = 125 MPa, from the preparation on): the greedy
+/// rounds must apply both, in either order, and with both on the main curve
+/// fits better than without.
+#[test]
+fn two_hidden_effects_are_recovered_by_the_greedy_rounds() {
+    let file = measured(
+        "two",
+        &scenario(DIRECT_SHEAR),
+        &[
+            "simulation.seed=99",
+            "interaction.0.rolling=epsd",
+            "interaction.0.rolling_friction=0.3",
+            "material.0.youngs_modulus=1.25e8",
+        ],
+        &NOISY,
+        0.02,
+    );
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 2);
+    let mut applied: Vec<&str> = d.applied.iter().map(|a| a.name.as_str()).collect();
+    applied.sort();
+    assert_eq!(applied, ["contact_stiffness", "rolling_resistance"], "verdict: {}", d.verdict);
+    let stiffness = d.applied.iter().find(|a| a.name == "contact_stiffness").unwrap().strength;
+    assert!(stiffness > 1.1, "contact stiffness factor {stiffness}: the lab's contacts are stiffer");
+    assert!(d.nrmse.1 < d.nrmse.0, "NRMSE {:?}: the effects must bring the curve closer", d.nrmse);
 }

@@ -344,7 +344,9 @@ fn split(
     let rows = columns[0].1.len();
     let key_of = |k: usize| keys.as_ref().map(|(_, values)| values[k]);
     let repeat_of = |k: usize| repeats.as_ref().map(|values| values[k]);
-    let mut groups: Vec<((Option<Real>, Option<Real>), Vec<usize>)> = Vec::new();
+    // (key, repeat) of each curve, with its rows.
+    type Group = ((Option<Real>, Option<Real>), Vec<usize>);
+    let mut groups: Vec<Group> = Vec::new();
     for k in 0..rows {
         let id = (key_of(k), repeat_of(k));
         match groups.iter_mut().find(|(g, _)| *g == id) {

@@ -178,15 +178,6 @@ pub fn calibrate(
         })
         .collect();
     let thresholds: Vec<Real> = null_support.iter().map(|v| tail_quantile(v, level)).collect();
-    if std::env::var("BALLAST_DEBUG_POWER").is_ok() {
-        for v in &null_support {
-            let q = |p: Real| v[((p * v.len() as Real) as usize).min(v.len() - 1)];
-            eprintln!("null support: zero {:.2} q50 {:.2} q90 {:.2} q99 {:.2} max {:.2}", v.iter().filter(|x| **x == 0.0).count() as Real / v.len() as Real, q(0.5), q(0.9), q(0.99), v[v.len()-1]);
-        }
-        let mut m: Vec<Real> = nulls.iter().map(|c| c.baseline_chi2).collect();
-        m.sort_by(Real::total_cmp);
-        eprintln!("null baseline chi2: mean {:.2} q50 {:.2} q99 {:.2} (F = {features})", m.iter().sum::<Real>() / m.len() as Real, m[m.len() / 2], m[(0.99 * m.len() as Real) as usize]);
-    }
     let mut misfits: Vec<Real> = nulls.iter().map(|c| c.baseline_chi2 / features as Real).collect();
     misfits.sort_by(Real::total_cmp);
     let floor = tail_quantile(&misfits, FLOOR_QUANTILE);
@@ -226,11 +217,86 @@ pub fn tail_quantile(values: &[Real], level: Real) -> Real {
     empirical.max(scale * chi2_quantile(dof, conditional))
 }
 
-/// The chi-square quantile by Wilson & Hilferty's cube-root approximation.
+/// The chi-square quantile with `dof` degrees of freedom (any positive real
+/// number) at probability `p`: the regularised incomplete gamma function
+/// inverted by bisection on [0, a generous upper bound].
 pub fn chi2_quantile(dof: Real, p: Real) -> Real {
-    let z = normal_quantile(p);
-    let a = 2.0 / (9.0 * dof);
-    (dof * (1.0 - a + z * a.sqrt()).powi(3)).max(0.0)
+    let cdf = |x: Real| lower_gamma_regularised(0.5 * dof, 0.5 * x);
+    let (mut lo, mut hi) = (0.0, dof + 20.0 * (2.0 * dof).sqrt() + 50.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if cdf(mid) < p { lo = mid } else { hi = mid }
+    }
+    0.5 * (lo + hi)
+}
+
+/// P(a, x), the regularised lower incomplete gamma function: its series
+/// below x = a + 1, else one minus Lentz's continued fraction for Q
+/// (Numerical Recipes 6.2).
+fn lower_gamma_regularised(a: Real, x: Real) -> Real {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    let log_prefactor = a * x.ln() - x - ln_gamma(a);
+    if x < a + 1.0 {
+        let (mut term, mut sum, mut n) = (1.0 / a, 1.0 / a, a);
+        for _ in 0..500 {
+            n += 1.0;
+            term *= x / n;
+            sum += term;
+            if term.abs() < sum.abs() * 1e-15 {
+                break;
+            }
+        }
+        (sum.ln() + log_prefactor).exp()
+    } else {
+        let tiny = 1e-300;
+        let mut b = x + 1.0 - a;
+        let mut c = 1.0 / tiny;
+        let mut d = 1.0 / b;
+        let mut h = d;
+        for i in 1..500 {
+            let an = -(i as Real) * (i as Real - a);
+            b += 2.0;
+            d = an * d + b;
+            if d.abs() < tiny {
+                d = tiny;
+            }
+            c = b + an / c;
+            if c.abs() < tiny {
+                c = tiny;
+            }
+            d = 1.0 / d;
+            let step = d * c;
+            h *= step;
+            if (step - 1.0).abs() < 1e-15 {
+                break;
+            }
+        }
+        1.0 - (log_prefactor + h.ln()).exp()
+    }
+}
+
+/// ln Gamma(x) for x > 0 (Lanczos, g = 7, nine terms: relative error ~1e-15).
+fn ln_gamma(x: Real) -> Real {
+    const G: [Real; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        return (std::f64::consts::PI / (std::f64::consts::PI * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let x = x - 1.0;
+    let t = x + 7.5;
+    let sum: Real = G[0] + (1..9).map(|k| G[k] / (x + k as Real)).sum::<Real>();
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + sum.ln()
 }
 
 /// The standard normal quantile (Acklam's rational approximation, relative
@@ -240,7 +306,7 @@ pub fn normal_quantile(p: Real) -> Real {
         -3.969683028665376e1,
         2.209460984245205e2,
         -2.759285104469687e2,
-        1.383577518672690e2,
+        1.383_577_518_672_69e2,
         -3.066479806614716e1,
         2.506628277459239,
     ];
@@ -315,17 +381,29 @@ fn simulated(
             };
             // The true effect differs from what the trials predict as a
             // real one would: by the family's prediction error.
-            let stray = reference.specimen_cov.scaled(lab.specimen_factor * e.family.prediction_error(reference.n as Real));
+            let stray =
+                reference.specimen_cov.scaled(lab.specimen_factor * e.family.prediction_error(reference.n as Real));
+            let end = e.side_end(x);
+            let reach = if end != e.axis.origin() { (x - e.axis.origin()) / (end - e.axis.origin()) } else { 0.0 };
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5000 + g as u64);
             (0..draws)
                 .filter_map(|_| {
                     let f = pseudo_lab(model, layout, noise, group, lab.specimen_factor, &mut rng)?;
                     let eta = stray.sample(&mut rng);
-                    // ... and by a specimen's own share of the effect's size.
-                    let xi: Real = rand_distr::StandardNormal.sample(&mut rng);
-                    let size = 1.0 + e.spread.sqrt() * xi;
-                    let f: Vec<Real> =
-                        f.iter().zip(&shift).zip(&eta).map(|((a, b), c)| a + size * b + c).collect();
+                    let f: Vec<Real> = f
+                        .iter()
+                        .zip(&shift)
+                        .zip(&eta)
+                        .enumerate()
+                        .map(|(i, ((a, b), c))| {
+                            // ... and by how its shift varies between specimens,
+                            // growing with the strength to its measured size at
+                            // the end of the range.
+                            let v = e.interaction.get(i).map_or(0.0, |v| 2.0 * v * lab.specimen_factor) * reach * reach;
+                            let xi: Real = rand_distr::StandardNormal.sample(&mut rng);
+                            a + b + c + v.sqrt() * xi
+                        })
+                        .collect();
                     Some(evaluate(model, &reference, &precisions, &f))
                 })
                 .collect::<Vec<_>>()
@@ -345,11 +423,6 @@ pub fn power(
     fraction: Real,
 ) -> Power {
     let (cases, _) = simulated(model, layout, noise, lab, effect, fraction, POWER_DRAWS);
-    if std::env::var("BALLAST_DEBUG_POWER").is_ok() {
-        let mut counts = vec![0; model.effects.len()];
-        for c in &cases { if let Some(k) = c.first() { counts[k] += 1; } }
-        eprintln!("  first counts for {} at {fraction:.3}: {:?}", model.effects[effect].name, model.effects.iter().map(|e| e.name.as_str()).zip(counts).collect::<Vec<_>>());
-    }
     let n = cases.len().max(1) as Real;
     let first = cases.iter().filter(|c| c.first() == Some(effect)).count();
     let detected = cases
@@ -373,13 +446,7 @@ pub fn detection_limit(
     side: Real,
 ) -> Option<Real> {
     let e = &model.effects[effect];
-    let detected = |f: Real| {
-        let p = power(model, layout, noise, lab, calibration, effect, f);
-        if std::env::var("BALLAST_DEBUG_POWER").is_ok() {
-            eprintln!("power {} at {f:.3}: detected {:.2} first {:.2}", e.name, p.detected, p.first);
-        }
-        p.detected >= DETECTION_POWER
-    };
+    let detected = |f: Real| power(model, layout, noise, lab, calibration, effect, f).detected >= DETECTION_POWER;
     if e.axis.scale == super::effect::Scale::Levels {
         let mut levels: Vec<Real> =
             e.axis.grid().iter().map(|&l| e.axis.fraction(l)).filter(|f| f.signum() == side.signum()).collect();
@@ -436,9 +503,11 @@ mod tests {
     fn quantiles_match_their_tables() {
         assert!((normal_quantile(0.975) - 1.959964).abs() < 1e-5);
         assert!((normal_quantile(0.01) + 2.326348).abs() < 1e-5);
-        // Wilson-Hilferty against the table: chi^2_1(0.95) = 3.841, chi^2_10(0.99) = 23.21.
-        assert!((chi2_quantile(1.0, 0.95) - 3.841).abs() < 0.05);
-        assert!((chi2_quantile(10.0, 0.99) - 23.21).abs() < 0.1);
+        // Against the tables: chi^2_1(0.95) = 3.8415, chi^2_10(0.99) = 23.209,
+        // chi^2_0.5(0.9) = 1.642 (half a degree of freedom).
+        assert!((chi2_quantile(1.0, 0.95) - 3.8415).abs() < 1e-3);
+        assert!((chi2_quantile(10.0, 0.99) - 23.209).abs() < 1e-2);
+        assert!((chi2_quantile(2.0, 0.5) - 2.0 * 2f64.ln()).abs() < 1e-9, "chi^2_2 is exponential");
     }
 
     #[test]

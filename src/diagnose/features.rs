@@ -242,11 +242,7 @@ pub fn mean_sampled(samples: &[Sampled]) -> Sampled {
         .map(|b| {
             let mean = |get: &dyn Fn(&Sampled) -> Option<&Vec<Real>>| -> Option<Vec<Real>> {
                 let first = get(&samples[0])?;
-                Some(
-                    (0..first.len())
-                        .map(|k| samples.iter().filter_map(|s| get(s)).map(|v| v[k]).sum::<Real>() / n)
-                        .collect(),
-                )
+                Some((0..first.len()).map(|k| samples.iter().filter_map(get).map(|v| v[k]).sum::<Real>() / n).collect())
             };
             SampledBlock {
                 y: mean(&|s| Some(&s.blocks[b].y)).expect("every block has a main curve"),

@@ -104,8 +104,8 @@ pub struct EffectResult {
     pub trials_on: TrialSpecimen,
     /// How its trials predicted the specimens' mean.
     pub family: Family,
-    /// How much its size varies between specimens (see
-    /// `statistic::EffectFeatures::spread`).
+    /// How its shift varies between specimens, as a share of their scatter
+    /// (the mean over features; see `statistic::EffectFeatures::interaction`).
     pub spread: Real,
     /// (strength, misfit) at each strength that ran, "off" included.
     pub trials: Vec<(Real, Real)>,
@@ -187,6 +187,9 @@ pub struct Diagnosis {
     pub applied: Vec<Applied>,
     /// Each effect's detection limits as things stand (round 1).
     pub limits: Vec<EffectPower>,
+    /// Each effect's detection limits with 3 lab repeats, and with twice
+    /// the model specimens.
+    pub limits_with_remedies: Vec<power::RemedyLimits>,
     /// For a "cannot tell": the remedies tried for the effect in question.
     pub remedies: Vec<RemedyLimit>,
     pub baseline_error: Real,
@@ -260,6 +263,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         calibration: &first.calibration,
     };
     let limits = power.limits(&units);
+    let limits_with_remedies = power.limits_with_remedies(&units);
     let scatter = Scatter {
         features: layout.names().to_vec(),
         specimens: first.features.specimens.len(),
@@ -270,7 +274,8 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
     };
     let baseline_error = first.case.baseline_chi2 / layout.names().len() as Real;
     let base_specimens: Vec<Vec<Real>> = first.features.specimens.clone();
-    let spreads: Vec<(String, Real)> = first.features.effects.iter().map(|e| (e.name.clone(), e.spread)).collect();
+    let interactions: Vec<(String, Vec<Real>)> =
+        first.features.effects.iter().map(|e| (e.name.clone(), e.interaction.clone())).collect();
     let base_samples = first.features.samples.clone();
 
     let user_base = evaluator.base.clone();
@@ -299,7 +304,8 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
                 features.specimens = base_specimens.clone();
                 features.samples = base_samples.clone();
                 for e in &mut features.effects {
-                    e.spread = spreads.iter().find(|(n, _)| *n == e.name).map_or(0.0, |(_, s)| *s);
+                    e.interaction =
+                        interactions.iter().find(|(n, _)| *n == e.name).map_or(Vec::new(), |(_, v)| v.clone());
                 }
                 analyse(features, &layout, &noise, &lab, &lab_features, &candidates, &model, options)
             }
@@ -389,6 +395,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         refits,
         applied,
         limits,
+        limits_with_remedies,
         remedies,
         baseline_error,
         final_error,
@@ -431,6 +438,7 @@ fn analyse(
     let reference = Reference::new(&features, |_| true);
     let precisions = Precisions::new(&reference, lab, &features);
     let case = evaluate(&features, &reference, &precisions, lab_features);
+    let scatter = reference.specimen_cov.diag();
     let results = (0..features.effects.len())
         .map(|k| {
             let tolerance = interval_tolerance(&features, layout, noise, lab, &calibration, k);
@@ -443,6 +451,7 @@ fn analyse(
                 &calibration,
                 tolerance,
                 layout.names().len(),
+                &scatter,
             )
         })
         .collect();
@@ -460,6 +469,7 @@ fn judge(
     calibration: &Calibration,
     tolerance: Real,
     features: usize,
+    reference_scatter: &[Real],
 ) -> EffectResult {
     let f = features as Real;
     let axis = e.axis;
@@ -499,10 +509,20 @@ fn judge(
         verdict,
         trials_on: e.specimen.clone(),
         family: e.family,
-        spread: e.spread,
+        spread: spread_share(e, reference_scatter),
         trials,
         failures: e.failures.clone(),
     }
+}
+
+/// An effect's interaction as a share of the specimens' scatter: the mean
+/// over features of its variance over theirs.
+fn spread_share(e: &statistic::EffectFeatures, scatter: &[Real]) -> Real {
+    if e.interaction.is_empty() {
+        return 0.0;
+    }
+    let shares: Vec<Real> = e.interaction.iter().zip(scatter).filter(|(_, s)| **s > 0.0).map(|(v, s)| v / s).collect();
+    shares.iter().sum::<Real>() / shares.len().max(1) as Real
 }
 
 /// The winner at its fitted strength on more specimens.
@@ -621,8 +641,9 @@ fn rejudge(
         let misfit = statistic::chi2_of(&reference, &lab, 1.0 / rows.len() as Real, &prediction, lab_features) / f;
         return Rejudged { misfit, prediction: mean_sampled(&confirmation.samples) };
     }
+    // The lab's shift and the baseline's each depart from the mean shift.
     if let Some(v) = variances(&confirmation.shifts) {
-        lab.interaction = Some(Matrix::diagonal(&v));
+        lab.interaction = Some(Matrix::diagonal(&v.iter().map(|x| 2.0 * x).collect::<Vec<_>>()));
     }
     let drift = match e.family {
         Family::Corrected { drift } => drift,
@@ -630,8 +651,7 @@ fn rejudge(
     };
     let misfit = sampled.as_ref().and_then(|s| layout.features(s)).map_or(Real::INFINITY, |rf| {
         let shift = e.reference_shift.clone().unwrap_or_else(|| vec![0.0; rf.len()]);
-        let prediction: Vec<Real> =
-            rf.iter().zip(&shift).zip(&reference.offset).map(|((x, s), o)| x + s - o).collect();
+        let prediction: Vec<Real> = rf.iter().zip(&shift).zip(&reference.offset).map(|((x, s), o)| x + s - o).collect();
         let factor = 1.0 / reference.n as Real + drift;
         statistic::chi2_of(&reference, &lab, factor, &prediction, lab_features) / f
     });
@@ -737,7 +757,7 @@ fn refit(
             verdict,
             trials_on: e.specimen.clone(),
             family: e.family,
-            spread: e.spread,
+            spread: spread_share(e, &reference.specimen_cov.diag()),
             trials,
             failures: e.failures.clone(),
         });

@@ -195,7 +195,9 @@ fn effect_runs(
                     _ => {
                         let mut set = effect.overrides(model, s);
                         set.push(format!("simulation.seed={}", model.scenario.simulation.seed + 1 + k as u64));
-                        evaluator.evaluate(&format!("{}_spread", effect.name()), &set, None).map_err(|e| format!("{e:#}"))
+                        evaluator
+                            .evaluate(&format!("{}_spread", effect.name()), &set, None)
+                            .map_err(|e| format!("{e:#}"))
                     }
                 };
                 result.ok().map(|e| (s, k, e))

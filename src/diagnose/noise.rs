@@ -122,7 +122,7 @@ fn robust_sd(values: &mut [Real]) -> Real {
     let mut abs: Vec<Real> = values.iter().map(|v| v.abs()).collect();
     abs.sort_by(Real::total_cmp);
     let m = abs.len() / 2;
-    let median = if abs.len() % 2 == 0 { 0.5 * (abs[m - 1] + abs[m]) } else { abs[m] };
+    let median = if abs.len().is_multiple_of(2) { 0.5 * (abs[m - 1] + abs[m]) } else { abs[m] };
     1.4826 * median
 }
 

@@ -89,6 +89,14 @@ pub struct RemedyLimit {
     pub fraction: Option<Real>,
 }
 
+/// Every effect's limits under one remedy.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RemedyLimits {
+    pub remedy: Remedy,
+    pub words: String,
+    pub limits: Vec<EffectPower>,
+}
+
 /// The remedies tried, cheapest first.
 fn remedies(specimens: usize) -> Vec<Remedy> {
     vec![
@@ -119,6 +127,11 @@ impl PowerInputs<'_> {
 
     /// Every effect's detection limits on both sides, as things stand.
     pub fn limits(&self, units: &[String]) -> Vec<EffectPower> {
+        self.limits_under(self.lab, units)
+    }
+
+    /// Every effect's detection limits with the lab's variance `lab`.
+    fn limits_under(&self, lab: &LabVariance, units: &[String]) -> Vec<EffectPower> {
         self.model
             .effects
             .iter()
@@ -131,7 +144,7 @@ impl PowerInputs<'_> {
                     .sides()
                     .into_iter()
                     .map(|side| {
-                        let fraction = self.limit(self.lab, k, side);
+                        let fraction = self.limit(lab, k, side);
                         SideLimit {
                             direction: side.signum(),
                             reach: side.abs(),
@@ -140,6 +153,20 @@ impl PowerInputs<'_> {
                         }
                     })
                     .collect(),
+            })
+            .collect()
+    }
+
+    /// Every effect's limits with 3 lab repeats and with twice the model
+    /// specimens: how they fall with either.
+    pub fn limits_with_remedies(&self, units: &[String]) -> Vec<RemedyLimits> {
+        let specimens = self.model.specimens.len();
+        [Remedy::LabRepeats(3), Remedy::ModelSpecimens(2 * specimens)]
+            .into_iter()
+            .map(|remedy| RemedyLimits {
+                remedy,
+                words: remedy.words(),
+                limits: self.limits_under(&remedy.apply(self.lab, specimens), units),
             })
             .collect()
     }

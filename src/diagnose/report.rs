@@ -102,7 +102,7 @@ fn method_paragraph(d: &Diagnosis) -> String {
          by the baseline specimen's offset. A correct model's misfit stays below the floor {:.3} in 99 % of {} null \
          cases; an effect is supported where its support (the fall of chi<sup>2</sup> to its best strength, with the \
          feature that matters most left out) exceeds its threshold, set at a {:.0} % false-positive rate. \
-         Baseline misfit {:.3}, final {:.3}; main-curve NRMSE {:.3} -> {:.3}. Runs: {} made, {} found in the cache.</p>",
+         Baseline misfit {:.3}, final {:.3}; main-curve NRMSE {}. Runs: {} made, {} found in the cache.</p>",
         s.features.len(),
         s.specimens,
         s.shrinkage.target,
@@ -115,8 +115,11 @@ fn method_paragraph(d: &Diagnosis) -> String {
         100.0 * c.map_or(0.05, |c| c.alpha),
         d.baseline_error,
         d.final_error,
-        d.nrmse.0,
-        d.nrmse.1,
+        if d.applied.is_empty() {
+            format!("{:.3}", d.nrmse.0)
+        } else {
+            format!("{:.3} without the applied effects, {:.3} with them", d.nrmse.0, d.nrmse.1)
+        },
         d.runs.made,
         d.runs.reused
     )
@@ -221,18 +224,29 @@ fn phase_table(name: &str, c: &crate::compare::CurveComparison) -> anyhow::Resul
 /// Each effect's detection limits, and the remedies tried.
 fn limits_table(d: &Diagnosis) -> anyhow::Result<String> {
     let mut html = String::from(
-        "<h2>What this rig can tell</h2><p>Detection limit: the smallest strength at which an effect is ranked first and supported in 90 % of simulated cases (the model's own specimens, measured with the lab's noise, shifted by what the effect does), as a fraction of its plausible range from its present value.</p><table><tr><th>effect</th><th>side</th><th>limit (fraction of range)</th><th>limit (strength)</th></tr>",
+        "<h2>What this rig can tell</h2><p>Detection limit: the smallest strength at which an effect is ranked first and supported in 90 % of simulated cases (the model's own specimens, measured with the lab's noise, shifted by what the effect does, its size varying between specimens as measured), as a fraction of its plausible range from its present value.</p><table><tr><th>effect</th><th>side</th><th>limit (fraction of range)</th><th>limit (strength)</th>",
     );
-    for p in &d.limits {
-        for s in &p.sides {
+    for r in &d.limits_with_remedies {
+        write!(html, "<th>with {}</th>", escape(&r.words))?;
+    }
+    html.push_str("</tr>");
+    let fraction = |s: &crate::diagnose::power::SideLimit| {
+        s.fraction.map_or(format!("beyond the range ({:.2})", s.reach), |f| format!("{:.3}", f.abs()))
+    };
+    for (k, p) in d.limits.iter().enumerate() {
+        for (j, s) in p.sides.iter().enumerate() {
             write!(
                 html,
-                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td>",
                 escape(&p.name),
                 if s.direction > 0.0 { "above" } else { "below" },
-                s.fraction.map_or(format!("beyond the range ({:.2})", s.reach), |f| format!("{:.3}", f.abs())),
+                fraction(s),
                 s.strength.map_or("-".to_string(), |v| format!("{v:.4} {}", escape(&p.unit)))
             )?;
+            for r in &d.limits_with_remedies {
+                write!(html, "<td>{}</td>", r.limits.get(k).and_then(|l| l.sides.get(j)).map_or("-".into(), fraction))?;
+            }
+            html.push_str("</tr>");
         }
     }
     html.push_str("</table>");
@@ -392,7 +406,9 @@ pub fn trials_words(r: &EffectResult) -> String {
     };
     let how = match r.family {
         crate::diagnose::statistic::Family::Corrected { drift } => format!("corrected, drift {drift:.3}"),
-        crate::diagnose::statistic::Family::Smoothed { factor } => format!("a line through the trials, variance {factor:.2}"),
+        crate::diagnose::statistic::Family::Smoothed { factor } => {
+            format!("a line through the trials, variance {factor:.2}")
+        }
         crate::diagnose::statistic::Family::AsIs => "taken as they are".to_string(),
     };
     format!("trials {on}, {how}, size spread {:.3}", r.spread)

@@ -84,20 +84,16 @@ pub struct EffectFeatures {
     /// (trials that continue a shared specimen of their own: the baseline's
     /// features minus that specimen's at "off").
     pub reference_shift: Option<Vec<Real>>,
-    /// How much the effect's size varies between specimens: the mean
-    /// squared departure, from 1, of another specimen's shift measured in
-    /// units of the baseline's (its end strengths run on other specimens);
-    /// 0 where not measured. The prediction of a lab's shift d from the
-    /// baseline's then errs by a random multiple of d itself: covariance
-    /// `spread` d d'.
-    pub spread: Real,
+    /// How the effect's shift varies between specimens, per feature: the
+    /// variance of one specimen's shift about the baseline's at the end
+    /// strengths (they also ran on other specimens), half the mean square of
+    /// their differences; empty where not measured (trials on specimens of
+    /// their own carry it already). It adds to the covariance of every
+    /// prediction of the effect, as large as at the end of its range.
+    pub interaction: Vec<Real>,
     /// Why some trials failed.
     pub failures: Vec<String>,
 }
-
-/// The least spread assumed where it was measured: three other specimens
-/// can agree by chance.
-const SPREAD_FLOOR: Real = 0.01;
 
 impl EffectFeatures {
     /// The prediction of the specimens' mean at profile point `k`, given the
@@ -137,6 +133,18 @@ impl EffectFeatures {
             a.iter().zip(&b).map(|(p, q)| p + w * (q - p)).collect()
         };
         at.iter().zip(&base).map(|(a, b)| a - b).collect()
+    }
+
+    /// The axis coordinate of the farthest strength that ran on `x`'s side
+    /// of "off" (where the interaction was measured).
+    pub fn side_end(&self, x: Real) -> Real {
+        let origin = self.axis.origin();
+        self.nodes
+            .iter()
+            .map(|n| n.0)
+            .filter(|n| (n - origin) * (x - origin) > 0.0)
+            .max_by(|a, b| (a - origin).abs().total_cmp(&(b - origin).abs()))
+            .unwrap_or(x)
     }
 
     /// The profile point at "off".
@@ -224,9 +232,11 @@ impl ModelFeatures {
             .effects
             .iter()
             .map(|e| {
-                let reference_shift = e.reference.as_ref().and_then(|r| features(r)).map(|off| {
-                    current.iter().zip(&off).map(|(c, o)| c - o).collect::<Vec<Real>>()
-                });
+                let reference_shift = e
+                    .reference
+                    .as_ref()
+                    .and_then(&features)
+                    .map(|off| current.iter().zip(&off).map(|(c, o)| c - o).collect::<Vec<Real>>());
                 let levels = e.axis.scale == super::effect::Scale::Levels;
                 let mut family = match e.specimen {
                     super::effect::TrialSpecimen::Baseline => family_of(drift),
@@ -241,7 +251,7 @@ impl ModelFeatures {
                 let mut nodes = vec![(e.axis.origin(), current.clone())];
                 let mut failures = Vec::new();
                 for (strength, run) in &e.trials {
-                    match run.as_ref().map(|r| features(r)) {
+                    match run.as_ref().map(&features) {
                         Ok(Some(f)) => {
                             let f = match &reference_shift {
                                 Some(shift) => f.iter().zip(shift).map(|(a, b)| a + b).collect(),
@@ -284,10 +294,10 @@ impl ModelFeatures {
                         .fold(0.0, Real::max);
                     family = Family::Smoothed { factor: 1.0 / n + spread };
                 }
-                // A smoothed effect's specimens already carry how its size
+                // A smoothed effect's specimens already carry how its shift
                 // varies from one to the next.
-                let spread =
-                    if smoothed { 0.0 } else { spread_of(e, &nodes, &current, specimens, &features, &precision) };
+                let interaction =
+                    if smoothed { Vec::new() } else { interaction_of(e, &nodes, &current, specimens, &features) };
                 EffectFeatures {
                     name: e.name.to_string(),
                     axis: e.axis,
@@ -297,52 +307,39 @@ impl ModelFeatures {
                     points,
                     weights,
                     reference_shift,
-                    spread,
+                    interaction,
                     failures,
                 }
             })
             .collect();
-        if std::env::var("BALLAST_DEBUG_SHIFTS").is_ok() {
-            let sd: Vec<Real> = (0..current.len()).map(|i| cov[(i, i)].sqrt()).collect();
-            eprintln!("names: {:?}", layout.names());
-            let m = mean_of(&refs);
-            eprintln!("cv: {:?}", m.iter().zip(&sd).map(|(a, b)| format!("{:.3}/{:.3}", a, b)).collect::<Vec<_>>());
-            for e in effects.iter().map(|e: &EffectFeatures| e) {
-                for (x, f) in &e.nodes {
-                    let z: Vec<String> = f.iter().zip(&current).zip(&sd).map(|((a, b), s)| format!("{:+.1}", (a - b) / s)).collect();
-                    eprintln!("{:<24} {:>10.4}: {}", e.name, e.axis.from(*x), z.join(" "));
-                }
-            }
-        }
         Ok(ModelFeatures { current, specimens: spec_features, samples, effects, drift, shrinkage })
     }
 }
 
-/// How much an effect's size varies between specimens (see
-/// [`EffectFeatures::spread`]): each other specimen's shift at an end
-/// strength projected on the baseline's (in the specimens' metric).
-fn spread_of(
+/// How an effect's shift varies between specimens (see
+/// [`EffectFeatures::interaction`]).
+fn interaction_of(
     e: &super::model::EffectRuns,
     nodes: &[(Real, Vec<Real>)],
     current: &[Real],
     specimens: &[&super::evaluate::Evaluation],
     features: &dyn Fn(&super::evaluate::Evaluation) -> Option<Vec<Real>>,
-    precision: &Matrix,
-) -> Real {
-    let mut squares = Vec::new();
+) -> Vec<Real> {
+    let mut sums: Vec<Real> = Vec::new();
+    let mut count = 0usize;
     for (strength, k, run) in &e.spread {
         let Some((_, at)) = nodes.iter().find(|(x, _)| *x == e.axis.to(*strength)) else { continue };
         let (Some(f), Some(off)) = (features(run), specimens.get(k + 1).and_then(|s| features(s))) else { continue };
-        let base: Vec<Real> = at.iter().zip(current).map(|(a, b)| a - b).collect();
-        let other: Vec<Real> = f.iter().zip(&off).map(|(a, b)| a - b).collect();
-        let pb = precision.apply(&base);
-        let size: Real = base.iter().zip(&pb).map(|(a, b)| a * b).sum();
-        if size > 0.0 {
-            let c = other.iter().zip(&pb).map(|(a, b)| a * b).sum::<Real>() / size;
-            squares.push((c - 1.0).powi(2));
+        if sums.is_empty() {
+            sums = vec![0.0; f.len()];
         }
+        for i in 0..f.len() {
+            let difference = (f[i] - off[i]) - (at[i] - current[i]);
+            sums[i] += difference * difference;
+        }
+        count += 1;
     }
-    if squares.is_empty() { 0.0 } else { (squares.iter().sum::<Real>() / squares.len() as Real).max(SPREAD_FLOOR) }
+    sums.iter().map(|v| v / (2.0 * count.max(1) as Real)).collect()
 }
 
 /// For each profile point, the weights of the nodes in a least-squares
@@ -415,7 +412,13 @@ pub struct LabVariance {
 
 /// chi^2 of `prediction` against lab features `lab`, the prediction's
 /// variance `factor` times the specimens' covariance, plus the lab's own.
-pub fn chi2_of(reference: &Reference, lab: &LabVariance, factor: Real, prediction: &[Real], lab_features: &[Real]) -> Real {
+pub fn chi2_of(
+    reference: &Reference,
+    lab: &LabVariance,
+    factor: Real,
+    prediction: &[Real],
+    lab_features: &[Real],
+) -> Real {
     let s = reference.specimen_cov.scaled(lab.specimen_factor);
     let mut c = s.combine(factor + 1.0 / lab.repeats as Real, &lab.noise_cov, 1.0 / lab.repeats as Real);
     if let Some(extra) = &lab.interaction {
@@ -432,9 +435,10 @@ pub fn chi2_of(reference: &Reference, lab: &LabVariance, factor: Real, predictio
 /// likelihood).
 #[derive(Debug, Clone)]
 pub struct Precisions {
-    n: Real,
-    /// (variance factor, precision, log det of the covariance).
-    by_factor: Vec<(Real, Matrix, Real)>,
+    /// Of the specimens' mean against the lab, with its log det.
+    base: (Matrix, Real),
+    /// Of each effect's predictions, with the log det of their covariance.
+    effects: Vec<(Matrix, Real)>,
 }
 
 impl Precisions {
@@ -445,33 +449,43 @@ impl Precisions {
             lab_cov = lab_cov.combine(1.0, extra, 1.0);
         }
         let n = (reference.n + lab.extra_model_specimens) as Real;
-        let mut by_factor: Vec<(Real, Matrix, Real)> = Vec::new();
-        let factors = std::iter::once(1.0 / n).chain(model.effects.iter().map(|e| e.family.factor(n)));
-        for factor in factors {
-            if !by_factor.iter().any(|(f, _, _)| *f == factor) {
-                let (precision, log_det) = s.combine(factor, &lab_cov, 1.0).inverse_spd_with_log_det();
-                by_factor.push((factor, precision, log_det));
+        let with = |factor: Real, interaction: &[Real]| {
+            // The lab's shift and the baseline's each depart from the
+            // effect's mean shift: twice one specimen's interaction.
+            let mut c = s.combine(factor, &lab_cov, 1.0);
+            for (i, v) in interaction.iter().enumerate() {
+                c[(i, i)] += 2.0 * v * lab.specimen_factor;
             }
+            c.inverse_spd_with_log_det()
+        };
+        let base = with(1.0 / n, &[]);
+        let mut effects: Vec<(Matrix, Real)> = Vec::new();
+        for (k, e) in model.effects.iter().enumerate() {
+            // Effects of one family without an interaction share a matrix.
+            let twin = model.effects[..k]
+                .iter()
+                .position(|o| o.family == e.family && o.interaction.is_empty() && e.interaction.is_empty());
+            effects.push(match twin {
+                Some(j) => effects[j].clone(),
+                None => with(e.family.factor(n), &e.interaction),
+            });
         }
-        Precisions { n, by_factor }
-    }
-
-    fn entry(&self, factor: Real) -> &(Real, Matrix, Real) {
-        self.by_factor.iter().find(|(f, _, _)| *f == factor).expect("a precision per variance factor")
+        Precisions { base, effects }
     }
 
     /// The precision of the specimens' mean against the lab.
     pub fn base(&self) -> &Matrix {
-        &self.entry(1.0 / self.n).1
+        &self.base.0
     }
 
-    pub fn of(&self, family: Family) -> &Matrix {
-        &self.entry(family.factor(self.n)).1
+    /// The precision of effect `k`'s predictions.
+    pub fn of(&self, k: usize) -> &Matrix {
+        &self.effects[k].0
     }
 
-    /// log det C of `family` less that of the specimens' mean.
-    pub fn log_det_excess(&self, family: Family) -> Real {
-        self.entry(family.factor(self.n)).2 - self.entry(1.0 / self.n).2
+    /// log det C of effect `k` less that of the specimens' mean.
+    pub fn log_det_excess(&self, k: usize) -> Real {
+        self.effects[k].1 - self.base.1
     }
 }
 
@@ -541,28 +555,12 @@ impl CaseStat {
 
 /// The chi^2 of `d` and, for each feature k, chi^2 with k left out
 /// (d' P d - (P d)_k^2 / P_kk: the precision of the others is the Schur
-/// complement, so no matrix is inverted again); and the log-determinant
-/// the covariance gains. With a `spread` s of the effect's size along its
-/// shift `shift`, the covariance is C + s shift shift' and its precision
-/// P - s (P shift)(P shift)' / (1 + s shift' P shift) (Sherman & Morrison).
-fn chi2_each_left_out(precision: &Matrix, d: &[Real], spread: Option<(Real, &[Real])>) -> (Real, Vec<Real>, Real) {
-    let mut z = precision.apply(d);
-    let mut diag = precision.diag();
-    let mut log_det = 0.0;
-    if let Some((s, shift)) = spread.filter(|(s, _)| *s > 0.0) {
-        let ps = precision.apply(shift);
-        let q: Real = shift.iter().zip(&ps).map(|(a, b)| a * b).sum();
-        let denominator = 1.0 + s * q;
-        let along: Real = ps.iter().zip(d).map(|(a, b)| a * b).sum();
-        for k in 0..d.len() {
-            z[k] -= s * ps[k] * along / denominator;
-            diag[k] -= s * ps[k] * ps[k] / denominator;
-        }
-        log_det = denominator.ln();
-    }
+/// complement, so no matrix is inverted again).
+fn chi2_each_left_out(precision: &Matrix, d: &[Real]) -> (Real, Vec<Real>) {
+    let z = precision.apply(d);
     let chi2: Real = d.iter().zip(&z).map(|(a, b)| a * b).sum();
-    let left_out = (0..d.len()).map(|k| chi2 - z[k] * z[k] / diag[k]).collect();
-    (chi2, left_out, log_det)
+    let left_out = (0..d.len()).map(|k| chi2 - z[k] * z[k] / precision[(k, k)]).collect();
+    (chi2, left_out)
 }
 
 /// The statistics of lab features `lab` against the model side.
@@ -573,30 +571,24 @@ pub fn evaluate(model: &ModelFeatures, reference: &Reference, precisions: &Preci
     let effects = model
         .effects
         .iter()
-        .map(|e| {
-            let precision = precisions.of(e.family);
+        .enumerate()
+        .map(|(k, e)| {
+            let precision = precisions.of(k);
             let origin = e.origin_point();
-            let base = e.predict(origin, reference);
-            let (chi2_off, off_left_out, _) = chi2_each_left_out(precision, &diff(&base), None);
+            let (chi2_off, off_left_out) = chi2_each_left_out(precision, &diff(&e.predict(origin, reference)));
             let mut min_left_out = off_left_out.clone();
             let mut profile = Vec::with_capacity(e.points.len());
-            let mut best = (e.axis.origin(), chi2_off, 0.0);
-            for (k, p) in e.points.iter().enumerate() {
-                let prediction = e.predict(k, reference);
-                let shift: Vec<Real> = prediction.iter().zip(&base).map(|(a, b)| a - b).collect();
-                let (chi2, left_out, log_det) =
-                    chi2_each_left_out(precision, &diff(&prediction), Some((e.spread, &shift)));
+            for (j, p) in e.points.iter().enumerate() {
+                let (chi2, left_out) = chi2_each_left_out(precision, &diff(&e.predict(j, reference)));
                 profile.push((p.x, chi2));
-                if chi2 < best.1 {
-                    best = (p.x, chi2, log_det);
-                }
                 for (m, v) in min_left_out.iter_mut().zip(left_out) {
                     *m = m.min(v);
                 }
             }
-            let (best_x, chi2_min, log_det) = best;
+            let (best_x, chi2_min) =
+                profile.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((e.axis.origin(), chi2_off));
             let support = off_left_out.iter().zip(&min_left_out).map(|(a, b)| a - b).fold(Real::INFINITY, Real::min);
-            let deviance = chi2_min + log_det + precisions.log_det_excess(e.family);
+            let deviance = chi2_min + precisions.log_det_excess(k);
             EffectStat { chi2_off, chi2_min, deviance, best_x, support: support.max(0.0), profile }
         })
         .collect();

@@ -22,6 +22,12 @@ use serde::Serialize;
 /// means the rig cannot do its job for that effect.
 pub const WEAK_LIMIT: Real = 0.5;
 
+/// How much worse (relative) the main curve's NRMSE may come out with the
+/// applied effects before the verdict calls it worse: an effect that acts
+/// on another channel (cohesion on the dilation) leaves the main curve's
+/// fit to its third digit, which is not a worse fit.
+pub const NRMSE_TOLERANCE: Real = 0.05;
+
 /// The kind of conclusion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -59,7 +65,7 @@ pub fn conclude(e: &Evidence) -> (Kind, String) {
     let within = e.final_misfit <= e.floor;
     if !e.applied.is_empty() {
         let (before, after) = e.nrmse;
-        if after > before {
+        if after > before * (1.0 + NRMSE_TOLERANCE) {
             return (
                 Kind::NotExplained,
                 format!(
