@@ -425,10 +425,7 @@ pub fn power(
     let (cases, _) = simulated(model, layout, noise, lab, effect, fraction, POWER_DRAWS);
     let n = cases.len().max(1) as Real;
     let first = cases.iter().filter(|c| c.first() == Some(effect)).count();
-    let detected = cases
-        .iter()
-        .filter(|c| c.first() == Some(effect) && c.effects[effect].support > calibration.thresholds[effect])
-        .count();
+    let detected = cases.iter().filter(|c| c.detected(&calibration.thresholds) == Some(effect)).count();
     Power { detected: detected as Real / n, first: first as Real / n, cases: cases.len() }
 }
 

@@ -91,6 +91,9 @@ pub struct EffectResult {
     pub error: Real,
     /// Misfit at "off" in this effect's terms minus `error`.
     pub reduction: Real,
+    /// chi^2 + log det C at the best strength (relative): what effects are
+    /// ranked by.
+    pub deviance: Real,
     /// The fall of chi^2 with any one feature left out (the smallest).
     pub support: Real,
     /// What the support must exceed (calibrated on null cases).
@@ -126,6 +129,10 @@ pub struct Round {
     pub calibration: Calibration,
     /// Family-wise p of the strongest support.
     pub family_p: Real,
+    /// Where the first-ranked effect is supported but the second explains
+    /// the data nearly as well (deviance within `statistic::AMBIGUITY`): its
+    /// name.
+    pub ambiguous_with: Option<String>,
 }
 
 /// An effect the diagnosis switched on.
@@ -312,11 +319,16 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         };
         let model = evaluator.scenario(&[])?;
         let mut ranking = a.results.clone();
-        ranking.sort_by(|x, y| x.error.total_cmp(&y.error));
-        let winner = ranking.first().filter(|r| r.supported).cloned();
+        ranking.sort_by(|x, y| x.deviance.total_cmp(&y.deviance));
+        let detected = a.case.detected(&a.calibration.thresholds);
+        let winner = detected.map(|k| a.results[k].clone());
         let family_p = a.calibration.family_p(&a.case);
+        let ambiguous_with = (winner.is_none() && ranking.first().is_some_and(|r| r.supported))
+            .then(|| ranking.get(1).map(|r| r.name.clone()))
+            .flatten();
         if round == 0 && winner.is_none() {
-            remedies = settle(&power_of(&a, &layout, &noise, &lab), &a, &ranking, &limits, family_p);
+            let leaning = family_p < calibration::LEAN_P || ambiguous_with.is_some();
+            remedies = settle(&power_of(&a, &layout, &noise, &lab), &a, &ranking, &limits, leaning);
         }
         rounds.push(Round {
             baseline_error: a.case.baseline_chi2 / layout.names().len() as Real,
@@ -325,6 +337,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             winner: winner.as_ref().map(|w| w.name.clone()),
             calibration: a.calibration.clone(),
             family_p,
+            ambiguous_with,
         });
         let Some(win) = winner else { break };
         let effect = registered.iter().find(|e| e.name() == win.name).expect("a registered effect").as_ref();
@@ -365,16 +378,19 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
     );
     let applied_words: Vec<String> =
         applied.iter().map(|a| format!("{} = {:.4} {}", a.name, a.strength, a.unit)).collect();
-    let lean = rounds
-        .first()
-        .filter(|r| r.winner.is_none() && r.family_p < calibration::LEAN_P)
-        .and_then(|r| r.ranking.first())
-        .map(|r| {
-            format!(
-                "{} at {:.4} {} (consistent with {:.4} to {:.4}; p = {:.2} family-wise)",
-                r.name, r.best, r.unit, r.interval.0, r.interval.1, rounds[0].family_p
-            )
-        });
+    let lean = rounds.first().filter(|r| r.winner.is_none()).and_then(|r| {
+        let first = r.ranking.first()?;
+        let words = format!(
+            "{} at {:.4} {} (consistent with {:.4} to {:.4}; p = {:.2} family-wise)",
+            first.name, first.best, first.unit, first.interval.0, first.interval.1, r.family_p
+        );
+        match &r.ambiguous_with {
+            Some(second) => Some(format!(
+                "{words} or to {second}, which explains them nearly as well (their likelihoods within a factor e): the rig cannot tell which"
+            )),
+            None => (r.family_p < calibration::LEAN_P).then_some(words),
+        }
+    });
     let settle_words = remedy_sentence(&remedies);
     let (kind, verdict) = verdict::conclude(&verdict::Evidence {
         applied: &applied_words,
@@ -502,6 +518,7 @@ fn judge(
         interval: (a.min(b), a.max(b)),
         error: stat.chi2_min / f,
         reduction: (stat.chi2_off - stat.chi2_min) / f,
+        deviance: stat.deviance,
         support: stat.support,
         threshold: calibration.thresholds[k],
         p_value,
@@ -750,6 +767,7 @@ fn refit(
             interval: (lo.min(hi), lo.max(hi)),
             error: stat.chi2_min / f,
             reduction: (stat.chi2_off - stat.chi2_min) / f,
+            deviance: stat.deviance,
             support: stat.support,
             threshold: Real::NAN,
             p_value: Real::NAN,
@@ -767,18 +785,18 @@ fn refit(
 }
 
 /// For a round without a winner: the remedies for the effect in question:
-/// the first-ranked where the data lean to it (brought to detect the
-/// strength it was fitted at), else the effect the rig sees least (brought
-/// to half its range).
+/// the first-ranked where the data lean to it or it cannot be told from the
+/// second (brought to detect the strength it was fitted at), else the effect
+/// the rig sees least (brought to half its range).
 fn settle(
     power: &PowerInputs,
     a: &Analysis,
     ranking: &[EffectResult],
     limits: &[EffectPower],
-    family_p: Real,
+    leaning: bool,
 ) -> Vec<RemedyLimit> {
     let index = |name: &str| a.features.effects.iter().position(|e| e.name == name);
-    if family_p < calibration::LEAN_P
+    if leaning
         && let Some(first) = ranking.first()
         && let Some(k) = index(&first.name)
     {

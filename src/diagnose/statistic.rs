@@ -551,7 +551,27 @@ impl CaseStat {
     pub fn first(&self) -> Option<usize> {
         (0..self.effects.len()).min_by(|&a, &b| self.effects[a].deviance.total_cmp(&self.effects[b].deviance))
     }
+
+    /// How far the second-ranked effect's deviance lies above the first's
+    /// (infinite with one effect).
+    pub fn margin(&self) -> Real {
+        let mut d: Vec<Real> = self.effects.iter().map(|e| e.deviance).collect();
+        d.sort_by(Real::total_cmp);
+        d.get(1).map_or(Real::INFINITY, |second| second - d[0])
+    }
+
+    /// The first-ranked effect where it is supported at `thresholds` and
+    /// clear of the second by [`AMBIGUITY`].
+    pub fn detected(&self, thresholds: &[Real]) -> Option<usize> {
+        self.first().filter(|&k| self.effects[k].support > thresholds[k] && self.margin() >= AMBIGUITY)
+    }
 }
+
+/// Deviance by which the first-ranked effect must beat the second for the
+/// data to tell them apart: 2, a likelihood ratio of e (the difference below
+/// which Burnham & Anderson call two models equally supported). Closer, the
+/// verdict names both and cannot tell which.
+pub const AMBIGUITY: Real = 2.0;
 
 /// The chi^2 of `d` and, for each feature k, chi^2 with k left out
 /// (d' P d - (P d)_k^2 / P_kk: the precision of the others is the Schur
