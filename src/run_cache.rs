@@ -61,6 +61,12 @@ impl RunCache {
         if entry.join("summary.json").is_file() {
             return Ok(CachedRun { dir: entry, hit: true });
         }
+        // One run of a key at a time in this process: diagnoses running side
+        // by side (tests of one binary) would otherwise each make it.
+        let _claim = Claim::take(&entry);
+        if entry.join("summary.json").is_file() {
+            return Ok(CachedRun { dir: entry, hit: true });
+        }
         static COUNTER: AtomicUsize = AtomicUsize::new(0);
         let temporary =
             self.dir.join(format!(".tmp-{key}-{}-{}", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed)));
@@ -102,6 +108,33 @@ impl RunCache {
             }
         }
         Ok(CachedRun { dir: entry, hit: false })
+    }
+}
+
+/// Runs of this process under way, by entry: a second request for one
+/// waits for the first to finish and then finds it.
+static RUNNING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+static FINISHED: std::sync::Condvar = std::sync::Condvar::new();
+
+/// The claim on an entry while its run is made.
+struct Claim(PathBuf);
+
+impl Claim {
+    fn take(entry: &Path) -> Claim {
+        let mut running = RUNNING.lock().unwrap_or_else(|e| e.into_inner());
+        while running.iter().any(|p| p == entry) {
+            running = FINISHED.wait(running).unwrap_or_else(|e| e.into_inner());
+        }
+        running.push(entry.to_path_buf());
+        Claim(entry.to_path_buf())
+    }
+}
+
+impl Drop for Claim {
+    fn drop(&mut self) {
+        let mut running = RUNNING.lock().unwrap_or_else(|e| e.into_inner());
+        running.retain(|p| *p != self.0);
+        FINISHED.notify_all();
     }
 }
 
