@@ -143,7 +143,7 @@ pub fn key(loaded: &LoadedScenario, resume: Option<&Path>) -> anyhow::Result<Str
     let mut h = blake3::Hasher::new();
     h.update(b"ballast run cache 1\0");
     h.update(build_id().as_bytes());
-    h.update(loaded.text.as_bytes());
+    h.update(canonical_text(loaded).as_bytes());
     for file in referenced_files(loaded) {
         let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
         h.update(blake3::hash(&bytes).as_bytes());
@@ -154,6 +154,30 @@ pub fn key(loaded: &LoadedScenario, resume: Option<&Path>) -> anyhow::Result<Str
         h.update(blake3::hash(&bytes).as_bytes());
     }
     Ok(h.finalize().to_hex()[..32].to_string())
+}
+
+/// The effective scenario with every integer written as a float: the
+/// scenario reads `100` and `100.0` alike, and a curve key set by
+/// `--set rig.normal_stress_kpa=100` must find the run of the scenario's own
+/// `normal_stress_kpa = 100.0` (with the text as written, every run of a
+/// diagnosis was made twice).
+fn canonical_text(loaded: &LoadedScenario) -> String {
+    fn floats(value: &mut toml::Value) {
+        match value {
+            toml::Value::Integer(i) => *value = toml::Value::Float(*i as f64),
+            toml::Value::Array(items) => items.iter_mut().for_each(floats),
+            toml::Value::Table(table) => table.iter_mut().for_each(|(_, v)| floats(v)),
+            _ => {}
+        }
+    }
+    match loaded.text.parse::<toml::Table>() {
+        Ok(table) => {
+            let mut value = toml::Value::Table(table);
+            floats(&mut value);
+            value.to_string()
+        }
+        Err(_) => loaded.text.clone(),
+    }
 }
 
 /// The files a scenario names: every string value that resolves to a file
@@ -196,4 +220,24 @@ fn build_id() -> &'static str {
             .map(|bytes| blake3::hash(&bytes).to_hex().to_string())
             .unwrap_or_else(|_| format!("unreadable executable, {}", std::process::id()))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quick_box(overrides: &[&str]) -> LoadedScenario {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/direct_shear_quick.toml");
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        crate::scenario::load(&path, &overrides).unwrap()
+    }
+
+    /// A value written as an integer keys the same run as the float the
+    /// scenario holds; another value keys another run.
+    #[test]
+    fn integer_and_float_spellings_key_one_run() {
+        let as_written = key(&quick_box(&[]), None).unwrap();
+        assert_eq!(key(&quick_box(&["rig.normal_stress_kpa=100"]), None).unwrap(), as_written);
+        assert_ne!(key(&quick_box(&["rig.normal_stress_kpa=200"]), None).unwrap(), as_written);
+    }
 }

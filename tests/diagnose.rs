@@ -9,6 +9,15 @@
 //! so a failure is one of the 10 % the method allows only if the limit was
 //! honest; the benchmark (bench/diagnosis_matrix.sh) measures those rates on
 //! many cases.
+//!
+//! The default suite's diagnoses of the quick box try three of its five
+//! effects, rolling resistance, interparticle friction and cohesion, whose
+//! trials continue the baseline's specimen (a trial costs a third of one
+//! that prepares its own): the model side of all five is ~10 min on two
+//! cores, three take ~4. The tests that need every effect, or clumps (a
+//! clump run takes a minute), are long checks outside the default suite:
+//! `cargo test --release --test diagnose -- --ignored` (about an hour on
+//! two cores).
 
 mod common;
 
@@ -33,14 +42,28 @@ fn cache() -> PathBuf {
 const DIRECT_SHEAR: &str = "direct_shear_quick.toml";
 const NOISY: [&str; 2] = ["shear_stress_kPa", "vertical_displacement_mm"];
 
-/// A diagnosis of `scenario_name` with `base` overrides (the user's `--set`).
-fn run_diagnosis(scenario_name: &str, base: &[&str], file: &Path, rounds: usize) -> Diagnosis {
+/// The effects the default suite's diagnoses of the quick box try.
+const QUICK_EFFECTS: Option<&[&str]> = Some(&["rolling_resistance", "interparticle_friction", "cohesion"]);
+
+/// Every applicable effect.
+const EVERY_EFFECT: Option<&[&str]> = None;
+
+/// A diagnosis of `scenario_name` with `base` overrides (the user's `--set`)
+/// trying `effects`.
+fn run_diagnosis(
+    scenario_name: &str,
+    base: &[&str],
+    file: &Path,
+    rounds: usize,
+    effects: Option<&[&str]>,
+) -> Diagnosis {
     let path = scenario(scenario_name);
     let base: Vec<String> = base.iter().map(|s| s.to_string()).collect();
     let loaded = scenario::load(&path, &base).unwrap();
     let data = MeasuredData::read(file, rig_kind(&loaded).unwrap(), None).unwrap();
     let evaluator = Evaluator::new(&path, base, data, &cache()).unwrap();
-    let d = diagnose(evaluator, &DiagnoseOptions { rounds, ..Default::default() }).unwrap();
+    let effects = effects.map(|names| names.iter().map(|n| n.to_string()).collect());
+    let d = diagnose(evaluator, &DiagnoseOptions { rounds, effects, ..Default::default() }).unwrap();
     println!("{}", ballast::diagnose::report::diagnosis_text(&d));
     d
 }
@@ -67,8 +90,7 @@ fn no_effect_supported(d: &Diagnosis) {
 /// box's stated limit is 55 %): ranked first and supported, its interval
 /// holding 0.3 and not "off", and with it on the misfit falls within the
 /// floor.
-#[test]
-fn hidden_rolling_resistance_is_ranked_first_and_recovered() {
+fn hidden_rolling_resistance_is_recovered(effects: Option<&[&str]>) {
     let file = measured(
         "rolling",
         &scenario(DIRECT_SHEAR),
@@ -76,13 +98,26 @@ fn hidden_rolling_resistance_is_ranked_first_and_recovered() {
         &NOISY,
         0.02,
     );
-    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1, effects);
     let first = supported_first(&d, "rolling_resistance");
     let (lo, hi) = first.interval;
     assert!(lo <= 0.3 && 0.3 <= hi, "mu_r = 0.3 outside the fitted interval {lo:.3} to {hi:.3}");
     assert!(lo > first.off, "the interval {lo:.3} to {hi:.3} reaches 'off'");
     assert_eq!(d.kind, Kind::Explained, "{}", d.verdict);
     assert!(d.final_error <= d.floor, "misfit {} after applying it, floor {}", d.final_error, d.floor);
+}
+
+#[test]
+fn hidden_rolling_resistance_is_ranked_first_and_recovered() {
+    hidden_rolling_resistance_is_recovered(QUICK_EFFECTS);
+}
+
+/// The same among all five of the quick box's effects (boundary friction
+/// and contact stiffness too, whose trials prepare their own specimens).
+#[test]
+#[ignore = "long: every effect of the quick box, ~10 min on two cores"]
+fn hidden_rolling_resistance_is_ranked_first_among_every_effect() {
+    hidden_rolling_resistance_is_recovered(EVERY_EFFECT);
 }
 
 /// The same hidden case with its noise doubled (4 %): the windowed features
@@ -97,7 +132,7 @@ fn doubling_the_noise_keeps_the_verdict() {
         &NOISY,
         0.04,
     );
-    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1, QUICK_EFFECTS);
     supported_first(&d, "rolling_resistance");
     assert_eq!(d.kind, Kind::Explained, "{}", d.verdict);
 }
@@ -107,7 +142,7 @@ fn doubling_the_noise_keeps_the_verdict() {
 #[test]
 fn null_data_support_no_effect() {
     let file = measured("null", &scenario(DIRECT_SHEAR), &["simulation.seed=99"], &NOISY, 0.02);
-    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1, QUICK_EFFECTS);
     no_effect_supported(&d);
 }
 
@@ -126,7 +161,7 @@ fn a_single_curve_without_its_key_column_is_diagnosed() {
     };
     let body: Vec<String> = std::iter::once(pick(&header.join(","))).chain(lines.map(pick)).collect();
     std::fs::write(&file, body.join("\n") + "\n").unwrap();
-    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1, QUICK_EFFECTS);
     assert_eq!(d.scatter.features[0], "pre-peak stiffness", "one unkeyed curve: {:?}", d.scatter.features);
     no_effect_supported(&d);
 }
@@ -152,7 +187,7 @@ fn data_with_an_unregistered_effect_get_an_honest_verdict() {
     let body: Vec<String> =
         rows.iter().map(|r| r.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(",")).collect();
     std::fs::write(&file, format!("{}\n{}\n", header.join(","), body.join("\n"))).unwrap();
-    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1);
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1, QUICK_EFFECTS);
     assert!(matches!(d.kind, Kind::Unexplained | Kind::PartlyExplained | Kind::NotExplained), "verdict: {}", d.verdict);
 }
 
@@ -203,10 +238,11 @@ const SHAPES: &str = "direct_shear_shapes_quick.toml";
 /// limit). Particle shape must rank first at its level 1 (levels are whole,
 /// so the recovery is exact or wrong) and explain the data.
 #[test]
+#[ignore = "long: clump runs, ~20 min on two cores"]
 fn hidden_particle_shape_is_ranked_first_and_recovered() {
     let file =
         measured("shape", &scenario(SHAPES), &["simulation.seed=99", "fill.0.shapes={ clump = 1 }"], &NOISY, 0.02);
-    let d = run_diagnosis(SHAPES, &[], &file, 1);
+    let d = run_diagnosis(SHAPES, &[], &file, 1, EVERY_EFFECT);
     let first = supported_first(&d, "particle_shape");
     assert_eq!(first.best, 1.0, "recovered shape level");
     assert_eq!(d.applied.len(), 1);
@@ -221,11 +257,12 @@ fn hidden_particle_shape_is_ranked_first_and_recovered() {
 /// winner's scatter is re-measured on bonded specimens of its own (bonded
 /// stones scatter more than rigid ones before the peak).
 #[test]
+#[ignore = "long: bonded clump runs, ~25 min on two cores"]
 fn hidden_breakage_is_ranked_first_and_recovered() {
     let clumps = "fill.0.shapes={ clump = 1 }";
     let bonds = "shape.1.bonds={ tensile_strength = 3e5, shear_strength = 4.8e5 }";
     let file = measured("breakage", &scenario(SHAPES), &["simulation.seed=99", clumps, bonds], &NOISY, 0.02);
-    let d = run_diagnosis(SHAPES, &[clumps], &file, 1);
+    let d = run_diagnosis(SHAPES, &[clumps], &file, 1, EVERY_EFFECT);
     let first = supported_first(&d, "breakage");
     let (lo, hi) = first.interval;
     assert!(lo <= 3e5 && 3e5 <= hi, "3e5 Pa outside the fitted interval {lo:.3e} to {hi:.3e}");
@@ -236,6 +273,7 @@ fn hidden_breakage_is_ranked_first_and_recovered() {
 /// rounds must apply both, in either order, and with both on the main curve
 /// fits better than without.
 #[test]
+#[ignore = "long: every effect of the quick box over two rounds, ~15 min on two cores"]
 fn two_hidden_effects_are_recovered_by_the_greedy_rounds() {
     let file = measured(
         "two",
@@ -249,11 +287,75 @@ fn two_hidden_effects_are_recovered_by_the_greedy_rounds() {
         &NOISY,
         0.02,
     );
-    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 2);
+    let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 2, EVERY_EFFECT);
     let mut applied: Vec<&str> = d.applied.iter().map(|a| a.name.as_str()).collect();
     applied.sort();
     assert_eq!(applied, ["contact_stiffness", "rolling_resistance"], "verdict: {}", d.verdict);
     let stiffness = d.applied.iter().find(|a| a.name == "contact_stiffness").unwrap().strength;
     assert!(stiffness > 1.1, "contact stiffness factor {stiffness}: the lab's contacts are stiffer");
     assert!(d.nrmse.1 < d.nrmse.0, "NRMSE {:?}: the effects must bring the curve closer", d.nrmse);
+}
+
+/// The push test's one effect it can detect (its other limits exceed the
+/// range: its specimens scatter ~44 % on the lateral force; README's table),
+/// with the interparticle friction beside it to rank against.
+const PUSH: &str = "push_test_quick.toml";
+const PUSH_EFFECTS: Option<&[&str]> = Some(&["rolling_resistance", "interparticle_friction"]);
+
+/// Push test, no hidden effect (lab seed 99, 3 % noise on the lateral
+/// force): nothing supported, no "no effect is needed".
+#[test]
+fn push_test_null_data_support_no_effect() {
+    let file = measured("push_null", &scenario(PUSH), &["simulation.seed=99"], &["lateral_force_kN"], 0.03);
+    let d = run_diagnosis(PUSH, &[], &file, 1, PUSH_EFFECTS);
+    no_effect_supported(&d);
+}
+
+/// Push test, the lab's stones without rolling resistance (mu_r 0.3 -> 0.05,
+/// 83 % of the range below, above the stated limit of 45 %): ranked first,
+/// supported, its interval holding 0.05.
+#[test]
+fn push_test_hidden_rolling_resistance_is_ranked_first() {
+    let file = measured(
+        "push_rolling",
+        &scenario(PUSH),
+        &["simulation.seed=99", "interaction.0.rolling_friction=0.05"],
+        &["lateral_force_kN"],
+        0.03,
+    );
+    let d = run_diagnosis(PUSH, &[], &file, 1, PUSH_EFFECTS);
+    let first = supported_first(&d, "rolling_resistance");
+    let (lo, hi) = first.interval;
+    assert!(lo <= 0.05 && 0.05 <= hi, "mu_r = 0.05 outside the fitted interval {lo:.3} to {hi:.3}");
+}
+
+/// The quick cyclic box's two detectable effects (README's table).
+const CYCLIC: &str = "cyclic_box_quick.toml";
+const CYCLIC_EFFECTS: Option<&[&str]> = Some(&["interparticle_friction", "boundary_friction"]);
+
+/// Cyclic box, no hidden effect (lab seed 99, 2 % noise on the permanent
+/// settlement): nothing supported, no "no effect is needed".
+#[test]
+fn cyclic_box_null_data_support_no_effect() {
+    let file = measured("cyclic_null", &scenario(CYCLIC), &["simulation.seed=99"], &["permanent_settlement_mm"], 0.02);
+    let d = run_diagnosis(CYCLIC, &[], &file, 1, CYCLIC_EFFECTS);
+    no_effect_supported(&d);
+}
+
+/// Cyclic box, the lab's stones less frictional (0.7 -> 0.25, 90 % of the
+/// range below; stated limit 52 %): ranked first and supported, its
+/// interval holding 0.25.
+#[test]
+fn cyclic_box_hidden_lower_friction_is_ranked_first() {
+    let file = measured(
+        "cyclic_friction",
+        &scenario(CYCLIC),
+        &["simulation.seed=99", "interaction.0.friction=0.25"],
+        &["permanent_settlement_mm"],
+        0.02,
+    );
+    let d = run_diagnosis(CYCLIC, &[], &file, 1, CYCLIC_EFFECTS);
+    let first = supported_first(&d, "interparticle_friction");
+    let (lo, hi) = first.interval;
+    assert!(lo <= 0.25 && 0.25 <= hi, "friction 0.25 outside the fitted interval {lo:.3} to {hi:.3}");
 }

@@ -33,6 +33,12 @@ impl std::fmt::Display for PlacementError {
 
 /// Random centres in [lo, hi] for stones of the given bounding radii (each
 /// bounding sphere inside the region, none overlapping another or `existing`).
+///
+/// The stones are placed in the order given; where that jams (a crowded
+/// region, a wide grading), they are placed again largest first, which
+/// packs random sequential placement tighter (small stones fill the gaps
+/// the large leave). Placements that succeed in the given order keep it, so
+/// the specimens of every seed that fills are unchanged.
 pub fn random_positions(
     rng: &mut ChaCha8Rng,
     lo: Vec3,
@@ -40,6 +46,29 @@ pub fn random_positions(
     radii: &[Real],
     existing: &[(Vec3, Real)],
 ) -> Result<Vec<Vec3>, PlacementError> {
+    let given: Vec<usize> = (0..radii.len()).collect();
+    let first = match place_in_order(rng, lo, hi, radii, existing, &given) {
+        Ok(positions) => return Ok(positions),
+        Err(placed) => placed,
+    };
+    let mut largest_first = given;
+    largest_first.sort_by(|&a, &b| radii[b].total_cmp(&radii[a]));
+    place_in_order(rng, lo, hi, radii, existing, &largest_first).map_err(|placed| PlacementError {
+        placed: placed.max(first),
+        requested: radii.len(),
+        fraction: fraction(lo, hi, radii),
+    })
+}
+
+/// Places the stones in `order`; Err holds how many fitted before one did not.
+fn place_in_order(
+    rng: &mut ChaCha8Rng,
+    lo: Vec3,
+    hi: Vec3,
+    radii: &[Real],
+    existing: &[(Vec3, Real)],
+    order: &[usize],
+) -> Result<Vec<Vec3>, usize> {
     let r_max = radii.iter().chain(existing.iter().map(|(_, r)| r)).cloned().fold(0.0, Real::max);
     let cell = 2.0 * r_max.max(1e-9);
     let mut grid: HashMap<[i64; 3], Vec<(Vec3, Real)>> = HashMap::new();
@@ -47,8 +76,9 @@ pub fn random_positions(
     for &(p, r) in existing {
         grid.entry(key(p)).or_default().push((p, r));
     }
-    let mut out = Vec::with_capacity(radii.len());
-    for &r in radii {
+    let mut out = vec![Vec3::ZERO; radii.len()];
+    for (count, &stone) in order.iter().enumerate() {
+        let r = radii[stone];
         let (a, b) = (lo + Vec3::splat(r), hi - Vec3::splat(r));
         let mut placed = None;
         if a.x <= b.x && a.y <= b.y && a.z <= b.z {
@@ -70,19 +100,9 @@ pub fn random_positions(
                 }
             }
         }
-        match placed {
-            Some(p) => {
-                grid.entry(key(p)).or_default().push((p, r));
-                out.push(p);
-            }
-            None => {
-                return Err(PlacementError {
-                    placed: out.len(),
-                    requested: radii.len(),
-                    fraction: fraction(lo, hi, radii),
-                });
-            }
-        }
+        let Some(p) = placed else { return Err(count) };
+        grid.entry(key(p)).or_default().push((p, r));
+        out[stone] = p;
     }
     Ok(out)
 }
@@ -147,6 +167,24 @@ mod tests {
                 (p[i] - Vec3::splat(radii[i])).min_element() >= -1e-12
                     && (p[i] + Vec3::splat(radii[i])).max_element() <= 0.3 + 1e-12
             );
+            for j in i + 1..p.len() {
+                assert!(p[i].distance(p[j]) >= radii[i] + radii[j]);
+            }
+        }
+    }
+
+    /// A wide grading (25 stones of 18 mm radius among 300 of 5 mm, 23 % of
+    /// the region) jams in random order, where a late large stone finds no
+    /// room, and places largest first.
+    #[test]
+    fn a_jammed_random_order_is_placed_largest_first() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let radii: Vec<Real> = (0..325).map(|k| if k % 13 == 6 { 0.018 } else { 0.005 }).collect();
+        let hi = Vec3::new(0.15, 0.15, 0.15);
+        let given: Vec<usize> = (0..radii.len()).collect();
+        assert!(place_in_order(&mut ChaCha8Rng::seed_from_u64(5), Vec3::ZERO, hi, &radii, &[], &given).is_err());
+        let p = random_positions(&mut rng, Vec3::ZERO, hi, &radii, &[]).unwrap();
+        for i in 0..p.len() {
             for j in i + 1..p.len() {
                 assert!(p[i].distance(p[j]) >= radii[i] + radii[j]);
             }
