@@ -77,6 +77,14 @@ fn supported_first<'a>(d: &'a Diagnosis, name: &str) -> &'a EffectResult {
     first
 }
 
+/// `supported_first`, with its interval holding the true strength.
+fn recovered_first<'a>(d: &'a Diagnosis, name: &str, truth: f64) -> &'a EffectResult {
+    let first = supported_first(d, name);
+    let (lo, hi) = first.interval;
+    assert!(lo <= truth && truth <= hi, "{name} = {truth} outside the fitted interval {lo:.4} to {hi:.4}");
+    first
+}
+
 fn no_effect_supported(d: &Diagnosis) {
     let supported: Vec<&String> =
         d.rounds.iter().flat_map(|r| r.ranking.iter().filter(|e| e.supported).map(|e| &e.name)).collect();
@@ -99,9 +107,8 @@ fn hidden_rolling_resistance_is_recovered(effects: Option<&[&str]>) {
         0.02,
     );
     let d = run_diagnosis(DIRECT_SHEAR, &[], &file, 1, effects);
-    let first = supported_first(&d, "rolling_resistance");
+    let first = recovered_first(&d, "rolling_resistance", 0.3);
     let (lo, hi) = first.interval;
-    assert!(lo <= 0.3 && 0.3 <= hi, "mu_r = 0.3 outside the fitted interval {lo:.3} to {hi:.3}");
     assert!(lo > first.off, "the interval {lo:.3} to {hi:.3} reaches 'off'");
     assert_eq!(d.kind, Kind::Explained, "{}", d.verdict);
     assert!(d.final_error <= d.floor, "misfit {} after applying it, floor {}", d.final_error, d.floor);
@@ -263,9 +270,7 @@ fn hidden_breakage_is_ranked_first_and_recovered() {
     let bonds = "shape.1.bonds={ tensile_strength = 3e5, shear_strength = 4.8e5 }";
     let file = measured("breakage", &scenario(SHAPES), &["simulation.seed=99", clumps, bonds], &NOISY, 0.02);
     let d = run_diagnosis(SHAPES, &[clumps], &file, 1, EVERY_EFFECT);
-    let first = supported_first(&d, "breakage");
-    let (lo, hi) = first.interval;
-    assert!(lo <= 3e5 && 3e5 <= hi, "3e5 Pa outside the fitted interval {lo:.3e} to {hi:.3e}");
+    recovered_first(&d, "breakage", 3e5);
 }
 
 /// Two hidden effects, rolling resistance (EPSD, mu_r = 0.3) and 2.5 x
@@ -296,66 +301,90 @@ fn two_hidden_effects_are_recovered_by_the_greedy_rounds() {
     assert!(d.nrmse.1 < d.nrmse.0, "NRMSE {:?}: the effects must bring the curve closer", d.nrmse);
 }
 
-/// The push test's one effect it can detect (its other limits exceed the
-/// range: its specimens scatter ~44 % on the lateral force; README's table),
-/// with the interparticle friction beside it to rank against.
-const PUSH: &str = "push_test_quick.toml";
-const PUSH_EFFECTS: Option<&[&str]> = Some(&["rolling_resistance", "interparticle_friction"]);
+/// A rig's fast handful: a null case and a hidden case above its stated
+/// limit (README's table), on lab seed 99, noise on the channel a lab
+/// records, trying the effects the rig can detect and one to rank against.
+struct Handful {
+    name: &'static str,
+    scenario: &'static str,
+    effects: &'static [&'static str],
+    channel: &'static str,
+    noise: f64,
+    hidden: &'static str,
+    effect: &'static str,
+    truth: f64,
+}
 
-/// Push test, no hidden effect (lab seed 99, 3 % noise on the lateral
-/// force): nothing supported, no "no effect is needed".
+impl Handful {
+    fn diagnose(&self, case: &str, overrides: &[&str]) -> Diagnosis {
+        let file = measured(
+            &format!("{}_{case}", self.name),
+            &scenario(self.scenario),
+            overrides,
+            &[self.channel],
+            self.noise,
+        );
+        run_diagnosis(self.scenario, &[], &file, 1, Some(self.effects))
+    }
+
+    /// No hidden effect: nothing supported, no "no effect is needed".
+    fn null_case(&self) {
+        no_effect_supported(&self.diagnose("null", &["simulation.seed=99"]));
+    }
+
+    /// The hidden effect ranked first and supported, its interval holding
+    /// the truth.
+    fn hidden_case(&self) {
+        let d = self.diagnose("hidden", &["simulation.seed=99", self.hidden]);
+        recovered_first(&d, self.effect, self.truth);
+    }
+}
+
+/// The push test detects only lower rolling resistance (its other limits
+/// exceed the range: its specimens scatter ~44 % on the lateral force); the
+/// lab's stones at mu_r 0.05 instead of 0.3, 83 % of the range below (limit
+/// 45 %), 3 % noise on the lateral force.
+const PUSH: Handful = Handful {
+    name: "push",
+    scenario: "push_test_quick.toml",
+    effects: &["rolling_resistance", "interparticle_friction"],
+    channel: "lateral_force_kN",
+    noise: 0.03,
+    hidden: "interaction.0.rolling_friction=0.05",
+    effect: "rolling_resistance",
+    truth: 0.05,
+};
+
+/// The quick cyclic box detects lower stone and wall friction; the lab's
+/// stones at friction 0.25 instead of 0.7, 90 % of the range below (limit
+/// 52 %), 2 % noise on the permanent settlement.
+const CYCLIC: Handful = Handful {
+    name: "cyclic",
+    scenario: "cyclic_box_quick.toml",
+    effects: &["interparticle_friction", "boundary_friction"],
+    channel: "permanent_settlement_mm",
+    noise: 0.02,
+    hidden: "interaction.0.friction=0.25",
+    effect: "interparticle_friction",
+    truth: 0.25,
+};
+
 #[test]
 fn push_test_null_data_support_no_effect() {
-    let file = measured("push_null", &scenario(PUSH), &["simulation.seed=99"], &["lateral_force_kN"], 0.03);
-    let d = run_diagnosis(PUSH, &[], &file, 1, PUSH_EFFECTS);
-    no_effect_supported(&d);
+    PUSH.null_case();
 }
 
-/// Push test, the lab's stones without rolling resistance (mu_r 0.3 -> 0.05,
-/// 83 % of the range below, above the stated limit of 45 %): ranked first,
-/// supported, its interval holding 0.05.
 #[test]
 fn push_test_hidden_rolling_resistance_is_ranked_first() {
-    let file = measured(
-        "push_rolling",
-        &scenario(PUSH),
-        &["simulation.seed=99", "interaction.0.rolling_friction=0.05"],
-        &["lateral_force_kN"],
-        0.03,
-    );
-    let d = run_diagnosis(PUSH, &[], &file, 1, PUSH_EFFECTS);
-    let first = supported_first(&d, "rolling_resistance");
-    let (lo, hi) = first.interval;
-    assert!(lo <= 0.05 && 0.05 <= hi, "mu_r = 0.05 outside the fitted interval {lo:.3} to {hi:.3}");
+    PUSH.hidden_case();
 }
 
-/// The quick cyclic box's two detectable effects (README's table).
-const CYCLIC: &str = "cyclic_box_quick.toml";
-const CYCLIC_EFFECTS: Option<&[&str]> = Some(&["interparticle_friction", "boundary_friction"]);
-
-/// Cyclic box, no hidden effect (lab seed 99, 2 % noise on the permanent
-/// settlement): nothing supported, no "no effect is needed".
 #[test]
 fn cyclic_box_null_data_support_no_effect() {
-    let file = measured("cyclic_null", &scenario(CYCLIC), &["simulation.seed=99"], &["permanent_settlement_mm"], 0.02);
-    let d = run_diagnosis(CYCLIC, &[], &file, 1, CYCLIC_EFFECTS);
-    no_effect_supported(&d);
+    CYCLIC.null_case();
 }
 
-/// Cyclic box, the lab's stones less frictional (0.7 -> 0.25, 90 % of the
-/// range below; stated limit 52 %): ranked first and supported, its
-/// interval holding 0.25.
 #[test]
 fn cyclic_box_hidden_lower_friction_is_ranked_first() {
-    let file = measured(
-        "cyclic_friction",
-        &scenario(CYCLIC),
-        &["simulation.seed=99", "interaction.0.friction=0.25"],
-        &["permanent_settlement_mm"],
-        0.02,
-    );
-    let d = run_diagnosis(CYCLIC, &[], &file, 1, CYCLIC_EFFECTS);
-    let first = supported_first(&d, "interparticle_friction");
-    let (lo, hi) = first.interval;
-    assert!(lo <= 0.25 && 0.25 <= hi, "friction 0.25 outside the fitted interval {lo:.3} to {hi:.3}");
+    CYCLIC.hidden_case();
 }
