@@ -51,7 +51,8 @@ pub struct Calibration {
     pub thresholds: Vec<Real>,
     /// The misfit a correct model stays below (its 99 % quantile).
     pub floor: Real,
-    /// Each effect's null supports, ascending (for p-values).
+    /// Each effect's null supports, one per null lab (the largest of its
+    /// draws), ascending (for p-values).
     #[serde(skip)]
     null_support: Vec<Vec<Real>>,
     /// Share of null cases that would report an effect at these thresholds.
@@ -60,12 +61,18 @@ pub struct Calibration {
 
 impl Calibration {
     /// The chance that a correct model's support for effect `k` reaches
-    /// `support` (with the usual +1 so a support beyond every null case is
-    /// not given p = 0).
+    /// `support`: from the tail the threshold was fitted with (so a support
+    /// past the threshold has p below alpha / K), but never below the share
+    /// of null labs that reached it; without a fit, that share with the
+    /// usual +1 (a support beyond every null lab is not given p = 0).
     pub fn p_value(&self, k: usize, support: Real) -> Real {
         let v = &self.null_support[k];
-        let above = v.len() - v.partition_point(|&s| s < support);
-        (above as Real + 1.0) / (v.len() as Real + 1.0)
+        let above = (v.len() - v.partition_point(|&s| s < support)) as Real;
+        let n = v.len() as Real + 1.0;
+        match fitted_tail(v) {
+            Some(tail) => tail.exceedance(support).max(above / n),
+            None => (above + 1.0) / n,
+        }
     }
 
     /// The family-wise p of the strongest effect of `case` (Bonferroni).
@@ -78,19 +85,19 @@ impl Calibration {
 
 /// The null cases: each specimen but the baseline's (whose runs the trials
 /// continue) in turn as the lab, R of them averaged for R repeats, with
-/// `draws` noise draws each, against the others.
+/// `draws` noise draws each, against the others; one list per null lab.
 pub fn null_cases(
     model: &ModelFeatures,
     layout: &Layout,
     noise: &MeasurementNoise,
     lab: &LabVariance,
     draws: usize,
-) -> Vec<CaseStat> {
+) -> Vec<Vec<CaseStat>> {
     let groups = groups(model.samples.len(), lab.repeats);
     groups
         .par_iter()
         .enumerate()
-        .flat_map_iter(|(g, group)| {
+        .map(|(g, group)| {
             let reference = Reference::new(model, |k| !group.contains(&k));
             let precisions = Precisions::new(&reference, lab, model);
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1000 + g as u64);
@@ -159,38 +166,93 @@ fn shrink(sample: &Sampled, mean: &Sampled, scale: Real) -> Sampled {
     }
 }
 
-/// Thresholds and floor from `nulls` at family-wise rate `alpha` over the
-/// effects: each effect's threshold the larger of its null supports'
-/// empirical and fitted (scaled chi-square) quantile at 1 - alpha / K.
+/// Thresholds and floor from `nulls` (per null lab, its noise draws) at
+/// family-wise rate `alpha` over the effects.
+///
+/// The unit is the null lab, not the draw: a null case's support is set by
+/// its specimen far more than by its noise (on the quick box, the largest
+/// supports of every effect came from two or three of the 24 specimens, each
+/// in most of its eight draws), so 192 cases hold 24 independent values, and
+/// a threshold at their empirical 99 % quantile was reached by about one
+/// new specimen in twelve (2 of 8 held-out null labs had wall friction
+/// supported). Each null lab counts once, by the largest support of its
+/// draws (its upper noise, conservatively), and the threshold is the
+/// larger of the empirical and the fitted (scaled chi-square) quantile of
+/// those values at 1 - alpha / K, the fit reaching past the largest of a few
+/// dozen where the empirical quantile cannot. The floor likewise.
 pub fn calibrate(
-    nulls: &[CaseStat],
+    nulls: &[Vec<CaseStat>],
     effects: usize,
     features: usize,
     alpha: Real,
     null_specimens: usize,
 ) -> Calibration {
     let level = 1.0 - alpha / effects.max(1) as Real;
-    let null_support: Vec<Vec<Real>> = (0..effects)
-        .map(|e| {
-            let mut v: Vec<Real> = nulls.iter().map(|c| c.effects[e].support).collect();
-            v.sort_by(Real::total_cmp);
-            v
-        })
-        .collect();
+    let largest = |value: &dyn Fn(&CaseStat) -> Real| -> Vec<Real> {
+        let mut v: Vec<Real> = nulls
+            .iter()
+            .filter(|draws| !draws.is_empty())
+            .map(|draws| draws.iter().map(value).fold(Real::NEG_INFINITY, Real::max))
+            .collect();
+        v.sort_by(Real::total_cmp);
+        v
+    };
+    let null_support: Vec<Vec<Real>> = (0..effects).map(|e| largest(&|c: &CaseStat| c.effects[e].support)).collect();
     let thresholds: Vec<Real> = null_support.iter().map(|v| tail_quantile(v, level)).collect();
-    let mut misfits: Vec<Real> = nulls.iter().map(|c| c.baseline_chi2 / features as Real).collect();
-    misfits.sort_by(Real::total_cmp);
+    let misfits = largest(&|c: &CaseStat| c.baseline_chi2 / features as Real);
     let floor = tail_quantile(&misfits, FLOOR_QUANTILE);
-    let flagged = nulls.iter().filter(|c| c.effects.iter().zip(&thresholds).any(|(s, t)| s.support > *t)).count();
+    let cases: Vec<&CaseStat> = nulls.iter().flatten().collect();
+    let flagged = cases.iter().filter(|c| c.effects.iter().zip(&thresholds).any(|(s, t)| s.support > *t)).count();
     Calibration {
         alpha,
-        null_cases: nulls.len(),
+        null_cases: cases.len(),
         null_specimens,
         thresholds,
         floor,
         null_support,
-        null_false_positive_rate: flagged as Real / nulls.len().max(1) as Real,
+        null_false_positive_rate: flagged as Real / cases.len().max(1) as Real,
     }
+}
+
+/// A scaled chi-square fitted by moments to the positive values of a null
+/// distribution, with the share of values at zero kept aside.
+struct FittedTail {
+    /// Share of the values above zero.
+    share: Real,
+    scale: Real,
+    dof: Real,
+}
+
+impl FittedTail {
+    /// P(value >= x).
+    fn exceedance(&self, x: Real) -> Real {
+        if x <= 0.0 {
+            return 1.0;
+        }
+        self.share * (1.0 - lower_gamma_regularised(0.5 * self.dof, 0.5 * x / self.scale))
+    }
+
+    /// The `level` quantile, where the positive share reaches it.
+    fn quantile(&self, level: Real) -> Option<Real> {
+        let conditional = 1.0 - (1.0 - level) / self.share.max(1e-12);
+        (conditional > 0.0).then(|| self.scale * chi2_quantile(self.dof, conditional))
+    }
+}
+
+/// The tail of ascending non-negative `values`; None where fewer than three
+/// are positive or they do not vary.
+fn fitted_tail(values: &[Real]) -> Option<FittedTail> {
+    let positive: Vec<Real> = values.iter().copied().filter(|v| *v > 0.0).collect();
+    if positive.len() < 3 {
+        return None;
+    }
+    let m = positive.iter().sum::<Real>() / positive.len() as Real;
+    let v = positive.iter().map(|x| (x - m).powi(2)).sum::<Real>() / (positive.len() - 1) as Real;
+    (v > 0.0).then(|| FittedTail {
+        share: positive.len() as Real / values.len() as Real,
+        scale: v / (2.0 * m),
+        dof: 2.0 * m * m / v,
+    })
 }
 
 /// The `level` quantile of ascending non-negative `values`: the larger of
@@ -202,19 +264,8 @@ pub fn tail_quantile(values: &[Real], level: Real) -> Real {
         return Real::INFINITY;
     }
     let empirical = values[((level * values.len() as Real).ceil() as usize).clamp(1, values.len()) - 1];
-    let positive: Vec<Real> = values.iter().copied().filter(|v| *v > 0.0).collect();
-    let share = positive.len() as Real / values.len() as Real;
-    let conditional = 1.0 - (1.0 - level) / share.max(1e-12);
-    if positive.len() < 3 || conditional <= 0.0 {
-        return empirical;
-    }
-    let m = positive.iter().sum::<Real>() / positive.len() as Real;
-    let v = positive.iter().map(|x| (x - m).powi(2)).sum::<Real>() / (positive.len() - 1) as Real;
-    if v <= 0.0 {
-        return empirical.max(m);
-    }
-    let (scale, dof) = (v / (2.0 * m), 2.0 * m * m / v);
-    empirical.max(scale * chi2_quantile(dof, conditional))
+    let fitted = fitted_tail(values).and_then(|tail| tail.quantile(level));
+    empirical.max(fitted.unwrap_or(empirical))
 }
 
 /// The chi-square quantile with `dof` degrees of freedom (any positive real
