@@ -558,6 +558,39 @@ mod tests {
         assert!((chi2_quantile(2.0, 0.5) - 2.0 * 2f64.ln()).abs() < 1e-9, "chi^2_2 is exponential");
     }
 
+    fn case(support: Real) -> CaseStat {
+        let effect = super::super::statistic::EffectStat {
+            chi2_off: 10.0,
+            chi2_min: 10.0 - support,
+            deviance: 0.0,
+            best_x: 0.0,
+            support,
+            profile: Vec::new(),
+        };
+        CaseStat { baseline_chi2: 10.0, effects: vec![effect] }
+    }
+
+    /// 24 null labs of 8 draws, each lab's support in one draw only (0.1 to
+    /// 2.4): counted by draw, 24 positive values of 192 put the 99 %
+    /// threshold in their upper 92 %; counted by lab, it lies at the 99 %
+    /// quantile of all 24, beyond the largest, and a support past it has
+    /// p below 1 %.
+    #[test]
+    fn a_null_lab_counts_once_however_many_draws_it_has() {
+        let nulls: Vec<Vec<CaseStat>> = (1..=24)
+            .map(|j| (0..8).map(|d| case(if d == 0 { j as Real / 10.0 } else { 0.0 })).collect())
+            .collect();
+        let c = calibrate(&nulls, 1, 10, 0.01, 24);
+        let mut labs: Vec<Real> = (1..=24).map(|j| j as Real / 10.0).collect();
+        labs.sort_by(Real::total_cmp);
+        let mut draws: Vec<Real> = nulls.iter().flatten().map(|c| c.effects[0].support).collect();
+        draws.sort_by(Real::total_cmp);
+        assert_eq!(c.thresholds[0], tail_quantile(&labs, 0.99));
+        assert!(c.thresholds[0] > 2.4 && c.thresholds[0] > tail_quantile(&draws, 0.99), "{:?}", c.thresholds);
+        assert!(c.p_value(0, 1.001 * c.thresholds[0]) < 0.01);
+        assert_eq!(c.null_cases, 192);
+    }
+
     #[test]
     fn a_tail_quantile_reaches_beyond_few_values() {
         let values: Vec<Real> = (1..=20).map(|k| k as Real / 10.0).collect();
