@@ -11,13 +11,14 @@
 //! many cases.
 //!
 //! The default suite's diagnoses of the quick box try three of its five
-//! effects, rolling resistance, interparticle friction and cohesion, whose
-//! trials continue the baseline's specimen (a trial costs a third of one
-//! that prepares its own): the model side of all five is ~10 min on two
-//! cores, three take ~4. The tests that need every effect, or clumps (a
-//! clump run takes a minute), are long checks outside the default suite:
-//! `cargo test --release --test diagnose -- --ignored` (about an hour on
-//! two cores).
+//! effects (rolling resistance, interparticle friction, cohesion), and those
+//! of the push test and the cyclic box two: every effect's trials prepare
+//! specimens of their own on these rigs (~17 runs an effect, ~8 s each), so
+//! the model side of all five effects of the quick box takes ~7 min on two
+//! cores and the suite's ten diagnoses ~10 min. The tests that need every
+//! effect, or clumps (a clump run takes a minute), are long checks outside
+//! the default suite: `cargo test --release --test diagnose -- --ignored`
+//! (about an hour on two cores).
 
 mod common;
 

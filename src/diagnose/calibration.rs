@@ -577,9 +577,8 @@ mod tests {
     /// p below 1 %.
     #[test]
     fn a_null_lab_counts_once_however_many_draws_it_has() {
-        let nulls: Vec<Vec<CaseStat>> = (1..=24)
-            .map(|j| (0..8).map(|d| case(if d == 0 { j as Real / 10.0 } else { 0.0 })).collect())
-            .collect();
+        let nulls: Vec<Vec<CaseStat>> =
+            (1..=24).map(|j| (0..8).map(|d| case(if d == 0 { j as Real / 10.0 } else { 0.0 })).collect()).collect();
         let c = calibrate(&nulls, 1, 10, 0.01, 24);
         let mut labs: Vec<Real> = (1..=24).map(|j| j as Real / 10.0).collect();
         labs.sort_by(Real::total_cmp);
