@@ -95,8 +95,9 @@ fn no_effect_supported(d: &Diagnosis) {
     assert!(!d.verdict.contains("no effect is needed"), "{}", d.verdict);
 }
 
-/// Hidden rolling resistance (EPSD, mu_r = 0.3, 60 % of its range; the quick
-/// box's stated limit is 55 %): ranked first and supported, its interval
+/// Hidden rolling resistance (EPSD, mu_r = 0.3, 60 % of its range, at the
+/// quick box's stated limit: 62 % among all five effects, less among the
+/// suite's three): ranked first and supported, its interval
 /// holding 0.3 and not "off", and with it on the misfit falls within the
 /// floor.
 fn hidden_rolling_resistance_is_recovered(effects: Option<&[&str]>) {
@@ -358,7 +359,7 @@ const PUSH: Handful = Handful {
 
 /// The quick cyclic box detects lower stone and wall friction; the lab's
 /// stones at friction 0.25 instead of 0.7, 90 % of the range below (limit
-/// 52 %), 2 % noise on the permanent settlement.
+/// 56 %), 2 % noise on the permanent settlement.
 const CYCLIC: Handful = Handful {
     name: "cyclic",
     scenario: "cyclic_box_quick.toml",

@@ -51,12 +51,12 @@ pub fn write_html(
         for (k, round) in d.rounds.iter().enumerate() {
             write!(
                 html,
-                "<h2>Round {}: effects ranked (misfit before {:.3}; support thresholds at a {:.0} % false-positive rate, set on {} null cases from {} specimens; family-wise p {:.3})</h2>",
+                "<h2>Round {}: effects ranked (misfit before {:.3}; support thresholds at a {:.0} % false-positive rate, set on {} null labs, each counted once over its {} noise draws; family-wise p {:.3})</h2>",
                 k + 1,
                 round.baseline_error,
                 100.0 * round.calibration.alpha,
-                round.calibration.null_cases,
                 round.calibration.null_specimens,
+                round.calibration.null_cases / round.calibration.null_specimens.max(1),
                 round.family_p
             )?;
             write!(html, "<p>Where it fails: {}</p>", escape(&round.where_it_fails))?;
@@ -344,10 +344,10 @@ pub fn diagnosis_text(d: &Diagnosis) -> String {
     for (k, round) in d.rounds.iter().enumerate() {
         let _ = writeln!(
             out,
-            "round {} (misfit {:.3}; {} null cases, false-positive rate {:.0} %, family-wise p {:.3}): where it fails: {}",
+            "round {} (misfit {:.3}; {} null labs, false-positive rate {:.0} %, family-wise p {:.3}): where it fails: {}",
             k + 1,
             round.baseline_error,
-            round.calibration.null_cases,
+            round.calibration.null_specimens,
             100.0 * round.calibration.alpha,
             round.family_p,
             round.where_it_fails
