@@ -174,7 +174,7 @@ fn shrink(sample: &Sampled, mean: &Sampled, scale: Real) -> Sampled {
 /// supports of every effect came from two or three of the 24 specimens, each
 /// in most of its eight draws), so 192 cases hold 24 independent values, and
 /// a threshold at their empirical 99 % quantile was reached by about one
-/// new specimen in twelve (2 of 8 held-out null labs had wall friction
+/// new specimen in twelve (2 of 9 held-out null labs had wall friction
 /// supported). Each null lab counts once, by the largest support of its
 /// draws (its upper noise, conservatively), and the threshold is the
 /// larger of the empirical and the fitted (scaled chi-square) quantile of
