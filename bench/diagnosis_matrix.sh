@@ -4,8 +4,10 @@
 # its error rates (false positives on nulls with their 95 % upper bound,
 # detection, ranking, interval coverage and the floor above each effect's
 # stated detection limit, "cannot tell" below it) and a table of every case.
-# Outside the default test suite: about three hours on two cores from an
-# empty cache (options: see the header of examples/diagnosis_matrix.rs).
+# Outside the default test suite: about 70 min on two cores from an empty
+# cache (stop 20: direct shear 265 s with its model side cached, push test
+# 442 s, cyclic box 821 s, direct shear at three stresses 1980 s; options:
+# see the header of examples/diagnosis_matrix.rs).
 #
 #   bench/diagnosis_matrix.sh                     # every rig, 20 nulls each
 #   bench/diagnosis_matrix.sh --rigs push_test    # one rig
