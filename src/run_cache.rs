@@ -143,8 +143,11 @@ pub fn key(loaded: &LoadedScenario, resume: Option<&Path>) -> anyhow::Result<Str
     let mut h = blake3::Hasher::new();
     h.update(b"ballast run cache 1\0");
     h.update(build_id().as_bytes());
-    h.update(canonical_text(loaded).as_bytes());
-    for file in referenced_files(loaded) {
+    // Parsed once for both: the scenario as it reads and the files it names.
+    let table = loaded.text.parse::<toml::Table>().ok().map(toml::Value::Table);
+    let files = referenced_files(loaded, table.as_ref());
+    h.update(canonical_text(loaded, table).as_bytes());
+    for file in files {
         let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
         h.update(blake3::hash(&bytes).as_bytes());
     }
@@ -161,7 +164,7 @@ pub fn key(loaded: &LoadedScenario, resume: Option<&Path>) -> anyhow::Result<Str
 /// `--set rig.normal_stress_kpa=100` must find the run of the scenario's own
 /// `normal_stress_kpa = 100.0` (with the text as written, every run of a
 /// diagnosis was made twice).
-fn canonical_text(loaded: &LoadedScenario) -> String {
+fn canonical_text(loaded: &LoadedScenario, table: Option<toml::Value>) -> String {
     fn floats(value: &mut toml::Value) {
         match value {
             toml::Value::Integer(i) => *value = toml::Value::Float(*i as f64),
@@ -170,20 +173,19 @@ fn canonical_text(loaded: &LoadedScenario) -> String {
             _ => {}
         }
     }
-    match loaded.text.parse::<toml::Table>() {
-        Ok(table) => {
-            let mut value = toml::Value::Table(table);
+    match table {
+        Some(mut value) => {
             floats(&mut value);
             value.to_string()
         }
-        Err(_) => loaded.text.clone(),
+        None => loaded.text.clone(),
     }
 }
 
 /// The files a scenario names: every string value that resolves to a file
 /// beside the scenario (templates, meshes, tables), whatever its key, so a
 /// file a future key reads is covered too.
-fn referenced_files(loaded: &LoadedScenario) -> Vec<PathBuf> {
+fn referenced_files(loaded: &LoadedScenario, table: Option<&toml::Value>) -> Vec<PathBuf> {
     fn walk(value: &toml::Value, loaded: &LoadedScenario, out: &mut Vec<PathBuf>) {
         match value {
             toml::Value::String(s) => {
@@ -198,8 +200,8 @@ fn referenced_files(loaded: &LoadedScenario) -> Vec<PathBuf> {
         }
     }
     let mut out = Vec::new();
-    if let Ok(table) = loaded.text.parse::<toml::Table>() {
-        walk(&toml::Value::Table(table), loaded, &mut out);
+    if let Some(table) = table {
+        walk(table, loaded, &mut out);
     }
     out.sort();
     out.dedup();
