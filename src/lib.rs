@@ -1,4 +1,43 @@
 //! `ballast`: a discrete-element engine for railway ballast on rapier.
+//!
+//! # Brief overview
+//!
+//! A run reads a scenario, builds a world, and lets a rig drive it:
+//!
+//! ```text
+//! scenario::load ──► scenario::build_world ──► Rig::new ──► loop {        ──► output
+//!  (TOML, --set,      (materials, pair laws,    (specimen    rig.drive      (series.csv,
+//!   every key          stones, structures)       preparation, world.step    summary.json,
+//!   checked)                                     then the     rig.sample }  VTK, plots,
+//!                                                test)                      checkpoints)
+//! ```
+//!
+//! [`run::run`] is that loop; [`compare`] and [`diagnose`] call it (through
+//! [`run_cache`], so a run that was made once is not made again) and read
+//! its series against measurements.
+//!
+//! Where things live:
+//!
+//! - [`world`]: the stones in flat arrays (stepped by our own integrator)
+//!   and the structures as rapier bodies; [`world::World::step`] is one
+//!   time step. Why the stones are not rapier bodies: `docs/design.md` §2.
+//! - [`contact`]: detection (neighbour list, structure geometry) kept apart
+//!   from the laws ([`contact::law`]: Hertz–Mindlin, rolling resistance,
+//!   cohesion, bonds), each law a composable effect in one pair table. The
+//!   forces are gathered in a fixed order ([`contact::partition`]), so
+//!   results are bitwise the same whatever the thread count.
+//! - [`rig`]: the laboratory tests (direct shear, push test, cyclic box,
+//!   calibration rigs); each prepares its specimen, drives its structures
+//!   through [`load`] functions and [`control`] servos, and names its channels.
+//! - [`shape`] and [`specimen`]: spheres, clumps and scanned stones; gradings
+//!   and where new stones go.
+//! - [`scenario`]: the file format and its checks ([`error`]: every input
+//!   error names the file, the key and the value).
+//! - [`output`], [`replay`]: what a run writes; state hashes and checkpoints.
+//! - [`compare`]: aligns a run with a measured file, per rig and phase.
+//! - [`diagnose`]: which physical effect the model is missing, by trial runs
+//!   with each registered effect, calibrated on null cases.
+//! - [`bench`]: the peers' benchmark scenarios; [`cli`]: the commands.
 
 pub mod bench;
 pub mod cli;

@@ -9,7 +9,7 @@ use crate::math::Real;
 use crate::world::World;
 use std::f64::consts::PI;
 
-/// Fraction of the Rayleigh time used by default (DESIGN.md §4).
+/// Fraction of the Rayleigh time used by default (docs/design.md §4).
 pub const DEFAULT_RAYLEIGH_FRACTION: Real = 0.2;
 /// Above this fraction of the Rayleigh time a user step is reported unsafe.
 pub const UNSAFE_RAYLEIGH_FRACTION: Real = 0.4;

@@ -1,7 +1,6 @@
 //! Parallel bonds of breakable clumps: the bond spring's stiffness, breakage
 //! at its strength, and clumps that stay whole or break when dropped.
 
-mod common;
 
 use ballast::contact::bond::BondParams;
 use ballast::contact::law::InteractionSpec;
@@ -9,7 +8,7 @@ use ballast::math::{Quat, Real, Vec3};
 use ballast::shape::{ClumpOptions, ShapeTemplate, Sphere};
 use ballast::world::World;
 use ballast::world::stones::Placement;
-use common::*;
+use crate::util::*;
 use std::f64::consts::PI;
 
 const R: Real = 0.01;

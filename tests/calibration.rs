@@ -3,28 +3,24 @@
 //! rolling resistance, and the bulk density of a deposited pack, loose and
 //! pressed by a plate.
 
-use ballast::run::{RunOptions, run};
+use ballast::run::RunOptions;
 use ballast::scenario;
+use crate::util::{run_rig, scratch};
 use std::path::{Path, PathBuf};
 
 fn scenario_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ballast_calibration_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
 
 /// Runs a scenario with overrides, optionally from a prepared specimen;
 /// returns the whole summary and the output folder.
 fn run_scenario(file: &str, name: &str, overrides: &[&str], specimen: Option<&Path>) -> (serde_json::Value, PathBuf) {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let loaded = scenario::load(&scenario_path(file), &overrides).unwrap();
-    let out = scratch(name);
+    let out = scratch(&format!("calibration_{name}"));
     let options = RunOptions { out: out.clone(), resume: specimen.map(Path::to_path_buf), ..Default::default() };
-    let outcome = run(&loaded, &options).unwrap();
+    let outcome = run_rig(&loaded, &options).unwrap();
     assert_eq!(outcome.summary["status"], "test complete", "{name}: {}", outcome.summary);
     (outcome.summary, out)
 }

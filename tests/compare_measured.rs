@@ -5,11 +5,12 @@
 use ballast::compare::{Curve, MeasuredData, RigKind, compare};
 use ballast::output::Channel;
 use std::fs;
+use crate::util::scratch;
 use std::path::PathBuf;
 
 /// Writes `text` to a fresh file and returns its path.
 fn file(name: &str, text: &str) -> PathBuf {
-    let path = std::env::temp_dir().join(format!("ballast_compare_{name}_{}.csv", std::process::id()));
+    let path = scratch(&format!("compare_{name}")).join(format!("{name}.csv"));
     fs::write(&path, text).unwrap();
     path
 }

@@ -7,6 +7,7 @@ use ballast::compare::report::PHASE_WEIGHT;
 use ballast::compare::{Comparison, Curve, MeasuredData, RigKind, compare};
 use ballast::output::{Channel, SeriesWriter};
 use std::fs;
+use crate::util::scratch;
 use std::path::PathBuf;
 
 /// tau = tau_peak (x / x_peak) e^(1 - x / x_peak).
@@ -80,8 +81,7 @@ fn direct_shear_phases_say_how_much_and_which_way() {
 
 #[test]
 fn mohr_coulomb_errors_from_runs_read_as_files() {
-    let dir = std::env::temp_dir().join(format!("ballast_compare_mc_{}", std::process::id()));
-    fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("compare_mohr_coulomb");
     let x = grid(40.0, 0.25);
     let columns = |with_sigma: bool| {
         let mut channels = vec![

@@ -3,62 +3,31 @@
 //! study under one load on one box; resumes from the prepared specimen; and
 //! input the rig must refuse.
 //!
-//! Seed 004 finds, in settlement, spheres (108 mm after 20 cycles), then
-//! spheres with rolling resistance (58 mm after 310), clumps (27 mm after
-//! 74; 19 mm within 5) and scanned stones (14 mm after 122; 6 mm within 5);
-//! its Fig 10 orders them so over the first 70 cycles. At this scale (260
-//! stones of one volume, 10 cycles) one specimen's settlement scatters
-//! about as much as the models differ, so the test runs six specimens
-//! (seeds 5 to 10) of every model and compares means. Runs with this
-//! scenario (mm after 10 cycles; spheres / rolling resistance (type A,
-//! C_rr 0.5, eq 4 as printed, on every contact of a sphere) / clumps /
-//! scanned), seeds 5 to 10: 8.5 / 6.7 / 7.2 / 2.9, 23.2 / 17.7 / 7.6 / 6.9,
-//! 13.4 / 10.0 / 6.6 / 7.1, 4.8 / 7.3 / 4.5 / 3.1, 21.7 / 8.3 / 9.1 / 3.5,
-//! 8.2 / 5.5 / 6.9 / 5.4; means 13.3 / 9.2 / 7.0 / 4.8, seed 004's order.
-//! Spheres settle more than clumps on every specimen, clumps more than
-//! stones on four of six, rolling resistance more than clumps on three of
-//! six (the mean's margin, 2.2 mm, is about 1.2 standard errors). The test
-//! asserts that order on the means (and spheres > clumps on every
-//! specimen) and a falling rate on every model's mean curve.
+//! The shape test asserts seed 004's order on the means of six specimens
+//! (seeds 5 to 10) of each model after 10 cycles: spheres > spheres with
+//! rolling resistance > clumps > scanned stones, with spheres > clumps on
+//! every specimen and a falling rate on every model's mean curve. Means of
+//! six, not one specimen: at this scale (260 stones of one volume) one
+//! specimen's settlement scatters about as much as the models differ, and
+//! the smallest margin asserted (rolling resistance over clumps, 2.2 mm) is
+//! about 1.2 standard errors of the means.
 //!
-//! Rolling resistance must act on the walls and the sleeper too, as seed
-//! 004's eq 3 sums it over all of a grain's contacts (its sleepers are DEM
-//! particles). On stone-stone contacts only it gave 6.1 mm (0.7 / 2.5 /
-//! 8.3 / 10.0 / 6.2 / 9.0), below the clumps, and no variant of the law or
-//! the bed lifted it above them (docs/seeds.md §5.5: eq 4 without its
-//! twisting part, LIGGGHTS' cdt, C_rr 0.1 to 1.5, a STAR-CCM+-like moment
-//! limiter, 60 cycles, a bed twice as deep, compaction at 30 kPa, rails).
-//! On the walls it keeps the spheres from rolling into place there while
-//! the bed is laid (it stays on through the preparation): the bed comes
-//! out looser (0.135 m against 0.132 m high on seed 5) and settles more.
-//!
-//! Before the beds were prepared with a low sliding friction
-//! (`rig.preparation_friction`), the clumps' and stones' beds deposited far
-//! looser than the spheres' and their settlement was mostly compaction:
-//! seeds 5 to 10 then gave means spheres 24.7, clumps 18.7 (sd 3.6), stones
-//! 19.8, rolling resistance 12.9 (the five beds that came to rest), and on
-//! one specimen any order (earlier variants, 20 cycles, beds compacted at 5
-//! to 60 kPa, a 0.14 m sleeper, did not order them either). At seed scale
-//! (scenarios/seed004_shapes.toml, 5 cycles) spheres settled 15.2 mm and
-//! clumps 6.99, spheres with rolling resistance on stone-stone contacts
-//! only 3.07 (4.22 at C_rr 1.0; docs/seeds.md §5.1); with the seed's rails
-//! as bodies on the sleepers, clumps 6.32 and rolling resistance 3.06.
-//! Rolling resistance on every contact has not been run at seed scale.
+//! Rolling resistance acts on every contact of a sphere (walls and sleeper
+//! too), as seed 004's eq 3 sums it over all of a grain's contacts, and the
+//! beds are deposited at a low sliding friction (`rig.preparation_friction`).
+//! The per-specimen numbers, and what the alternatives to both choices gave,
+//! are in docs/seeds.md §5.5.
 
 use ballast::error::InputError;
-use ballast::run::{RunOptions, run};
+use ballast::run::RunOptions;
 use ballast::scenario;
+use crate::util::{run_rig, scratch};
 use std::path::{Path, PathBuf};
 
 fn scenario_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/cyclic_box_quick.toml")
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ballast_cyclic_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
 
 /// Seed 004's model 2: its eq 3 sums the rolling torque over every contact
 /// of a grain, so the spheres resist rolling on each other, on the walls
@@ -79,11 +48,11 @@ const SCANNED: [&str; 1] = ["fill.0.shapes={stone_004=1,stone_012=1,stone_014=1,
 fn cycle(name: &str, overrides: &[&str], specimen: Option<&Path>) -> (serde_json::Value, PathBuf) {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let loaded = scenario::load(&scenario_path(), &overrides).unwrap();
-    let out = scratch(name);
+    let out = scratch(&format!("cyclic_{name}"));
     let options =
         RunOptions { out: out.clone(), threads: 1, resume: specimen.map(Path::to_path_buf), ..Default::default() };
     let start = std::time::Instant::now();
-    let outcome = run(&loaded, &options).unwrap();
+    let outcome = run_rig(&loaded, &options).unwrap();
     let results = &outcome.summary["results"];
     println!(
         "{name:8} {:5.1} s wall, {} balls: settlement after {} cycles {:.2} mm (max {:.2}), per cycle {:?}",
@@ -263,13 +232,13 @@ fn rails_carry_their_weight_to_the_sleepers_and_resume_bit_for_bit() {
 fn resumes_bit_for_bit_from_a_checkpoint_during_the_preparation() {
     let loaded = scenario::load(&scenario_path(), &["rig.cycles=1".to_string()]).unwrap();
     let step = 5_000; // 0.1 s: the stones are still falling
-    let out = scratch("midprep");
+    let out = scratch("cyclic_midprep");
     let options = RunOptions { out: out.clone(), threads: 1, checkpoint_at_step: Some(step), ..Default::default() };
-    let straight = run(&loaded, &options).unwrap();
+    let straight = run_rig(&loaded, &options).unwrap();
     let checkpoint = out.join(format!("checkpoint_{step}.bin"));
     let resumed = run(
         &loaded,
-        &RunOptions { out: scratch("midprep_resumed"), threads: 1, resume: Some(checkpoint), ..Default::default() },
+        &RunOptions { out: scratch("cyclic_midprep_resumed"), threads: 1, resume: Some(checkpoint), ..Default::default() },
     )
     .unwrap();
     assert_eq!(straight.summary["status"], "test complete");
@@ -335,8 +304,8 @@ fn a_specimen_region_larger_than_the_box_is_refused() {
     // the output folder is touched.
     let loaded =
         scenario::load(&scenario_path(), &["fill.0.region=[[0.0, 0.0, 0.0], [0.4, 0.2, 1.6]]".to_string()]).unwrap();
-    let out = scratch("region");
-    let e = run(&loaded, &RunOptions { out: out.clone(), threads: 1, ..Default::default() }).unwrap_err();
+    let out = scratch("cyclic_region");
+    let e = run_rig(&loaded, &RunOptions { out: out.clone(), threads: 1, ..Default::default() }).unwrap_err();
     println!("{e}");
     assert_names(&e, &["cyclic_box_quick.toml", "fill[0].region", "0.4", "not inside the box", "0 <= x <= 0.28"]);
     assert!(!out.join("summary.json").exists(), "nothing is written for a refused scenario");

@@ -5,6 +5,7 @@
 use ballast::replay::{Checkpoint, CheckpointView, Schedule, state_hash};
 use ballast::scenario;
 use ballast::world::World;
+use crate::util::scratch;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -52,7 +53,7 @@ fn resumed_checkpoint_continues_bit_for_bit() {
 
     let mut first = world_of(&loaded);
     first.run(12_000).unwrap();
-    let file = std::env::temp_dir().join(format!("ballast_replay_{}.bin", std::process::id()));
+    let file = scratch("replay_checkpoint").join("checkpoint.bin");
     CheckpointView { scenario: &loaded.text, world: &first, rig: &(), schedule: Schedule::default() }
         .save(&file)
         .unwrap();
@@ -72,17 +73,12 @@ fn summary_hash(dir: &Path) -> String {
     v["state_hash"].as_str().unwrap().to_string()
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ballast_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
 
 #[test]
 fn cli_resume_matches_the_uninterrupted_run() {
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/settle.toml");
     let set = ["--set", "fill.0.count=40", "--set", "fill.0.arrangement=lattice", "--set", "simulation.duration=0.15"];
-    let straight = scratch("straight");
+    let straight = scratch("replay_straight");
     let status = ballast_command()
         .arg("run")
         .arg(&scenario)
@@ -92,7 +88,7 @@ fn cli_resume_matches_the_uninterrupted_run() {
         .status()
         .unwrap();
     assert!(status.success());
-    let resumed = scratch("resumed");
+    let resumed = scratch("replay_resumed");
     let status = ballast_command()
         .arg("run")
         .arg(&scenario)

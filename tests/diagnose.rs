@@ -20,14 +20,14 @@
 //! the default suite: `cargo test --release --test diagnose -- --ignored`
 //! (about an hour on two cores).
 
-mod common;
 
 use ballast::compare::MeasuredData;
 use ballast::diagnose::evaluate::{Evaluator, rig_kind};
 use ballast::diagnose::verdict::Kind;
 use ballast::diagnose::{DiagnoseOptions, Diagnosis, EffectResult, diagnose};
 use ballast::scenario;
-use common::measured::measured;
+use crate::util::measured::measured;
+use crate::util::{rig_lock, scratch};
 use std::path::{Path, PathBuf};
 
 fn scenario(name: &str) -> PathBuf {
@@ -64,7 +64,10 @@ fn run_diagnosis(
     let data = MeasuredData::read(file, rig_kind(&loaded).unwrap(), None).unwrap();
     let evaluator = Evaluator::new(&path, base, data, &cache()).unwrap();
     let effects = effects.map(|names| names.iter().map(|n| n.to_string()).collect());
-    let d = diagnose(evaluator, &DiagnoseOptions { rounds, effects, ..Default::default() }).unwrap();
+    let d = {
+        let _alone = rig_lock();
+        diagnose(evaluator, &DiagnoseOptions { rounds, effects, ..Default::default() }).unwrap()
+    };
     println!("{}", ballast::diagnose::report::diagnosis_text(&d));
     d
 }
@@ -205,8 +208,7 @@ fn data_with_an_unregistered_effect_get_an_honest_verdict() {
 /// column, and an unkeyed direct shear curve measured at another stress.
 #[test]
 fn curve_keys_that_match_no_scenario_value_are_refused() {
-    let dir = std::env::temp_dir().join(format!("ballast_diagnose_keys_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("diagnose_keys");
     let push = dir.join("push.csv");
     std::fs::write(
         &push,

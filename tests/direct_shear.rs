@@ -3,8 +3,9 @@
 //! and with rolling resistance, each from the same prepared specimen; and
 //! the servo over a clump specimen (scenarios/direct_shear_shapes_quick.toml).
 
-use ballast::run::{RunOptions, run};
+use ballast::run::RunOptions;
 use ballast::scenario;
+use crate::util::{run_rig, scratch};
 use std::path::{Path, PathBuf};
 
 fn scenario_path() -> PathBuf {
@@ -15,20 +16,15 @@ fn shipped(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ballast_shear_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
 
 /// Runs the quick rig with overrides, optionally from a prepared specimen;
 /// returns the summary's results.
 fn shear(name: &str, overrides: &[&str], specimen: Option<&Path>) -> (serde_json::Value, PathBuf) {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let loaded = scenario::load(&scenario_path(), &overrides).unwrap();
-    let out = scratch(name);
+    let out = scratch(&format!("shear_{name}"));
     let options = RunOptions { out: out.clone(), resume: specimen.map(Path::to_path_buf), ..Default::default() };
-    let outcome = run(&loaded, &options).unwrap();
+    let outcome = run_rig(&loaded, &options).unwrap();
     assert_eq!(outcome.summary["status"], "test complete", "{name}: {}", outcome.summary);
     (outcome.summary["results"].clone(), out)
 }
@@ -74,8 +70,8 @@ fn the_servo_holds_a_clump_specimen_within_2_percent() {
     let loaded =
         scenario::load(&shipped("direct_shear_shapes_quick.toml"), &["fill.0.shapes={ clump = 1 }".to_string()])
             .unwrap();
-    let out = scratch("clumps");
-    let outcome = run(&loaded, &RunOptions { out, threads: 1, ..Default::default() }).unwrap();
+    let out = scratch("shear_clumps");
+    let outcome = run_rig(&loaded, &RunOptions { out, threads: 1, ..Default::default() }).unwrap();
     assert_eq!(outcome.summary["status"], "test complete", "{}", outcome.summary);
     let results = &outcome.summary["results"];
     let deviation = number(results, "normal_stress_worst_deviation");

@@ -4,10 +4,12 @@
 use ballast::output::channel::{Channel, unit_factor};
 use ballast::output::series::{Series, SeriesWriter};
 use std::fs;
+use crate::util::scratch;
 use std::path::PathBuf;
 
-fn scratch(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("ballast_series_{name}_{}.csv", std::process::id()))
+/// A fresh series file path for test `name`.
+fn series_file(name: &str) -> PathBuf {
+    scratch(&format!("series_{name}")).join("series.csv")
 }
 
 fn channels() -> Vec<Channel> {
@@ -27,7 +29,7 @@ fn awkward_values_round_trip_bit_for_bit() {
         [1e15, 999_999_999_999_999.9, -1.234_567_890_123_456_7e17, 3.0],
         [1e-4, 9.999_999_999_999_999e-5, 2.0f64.sqrt(), std::f64::consts::PI],
     ];
-    let path = scratch("round_trip");
+    let path = series_file("round_trip");
     let mut writer = SeriesWriter::create(&path, channels()).unwrap();
     for row in &rows {
         writer.write_row(row).unwrap();
@@ -48,7 +50,7 @@ fn awkward_values_round_trip_bit_for_bit() {
 
 #[test]
 fn header_only_series_reads_as_empty() {
-    let path = scratch("header_only");
+    let path = series_file("header_only");
     drop(SeriesWriter::create(&path, channels()).unwrap());
     let series = Series::read(&path).unwrap();
     fs::remove_file(&path).unwrap();
@@ -58,7 +60,7 @@ fn header_only_series_reads_as_empty() {
 
 #[test]
 fn writer_refuses_rows_of_the_wrong_width_and_duplicate_columns() {
-    let path = scratch("width");
+    let path = series_file("width");
     let mut writer = SeriesWriter::create(&path, channels()).unwrap();
     let error = writer.write_row(&[1.0, 2.0]).unwrap_err();
     assert!(error.to_string().contains("2 values"), "{error}");
@@ -70,7 +72,7 @@ fn writer_refuses_rows_of_the_wrong_width_and_duplicate_columns() {
 
 #[test]
 fn measured_data_in_other_units_converts() {
-    let path = scratch("measured");
+    let path = series_file("measured");
     fs::write(
         &path,
         // Byte-order mark, CRLF and quotes, as spreadsheets write them.
@@ -90,7 +92,7 @@ fn measured_data_in_other_units_converts() {
 
 /// Reads `text` as a series file and returns the error message.
 fn error_of(name: &str, text: &str) -> (String, String) {
-    let path = scratch(name);
+    let path = series_file(name);
     fs::write(&path, text).unwrap();
     let error = Series::read(&path).expect_err("bad input accepted");
     fs::remove_file(&path).unwrap();
@@ -184,7 +186,7 @@ fn unnamed_column() {
 
 #[test]
 fn missing_file() {
-    let path = scratch("missing");
+    let path = series_file("missing");
     let error = Series::read(&path).unwrap_err().to_string();
     assert!(error.starts_with(&path.display().to_string()), "{error}");
     assert!(error.contains("cannot read"), "{error}");

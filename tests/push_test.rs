@@ -7,29 +7,25 @@
 
 use ballast::replay::Checkpoint;
 use ballast::rig::Rig;
-use ballast::run::{RunOptions, run};
+use ballast::run::RunOptions;
 use ballast::scenario;
+use crate::util::{run_rig, scratch};
 use std::path::{Path, PathBuf};
 
 fn scenario_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/push_test_quick.toml")
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ballast_push_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
 
 /// Runs the quick rig with overrides, optionally from a prepared specimen;
 /// returns the summary and the output folder.
 fn push(name: &str, overrides: &[&str], specimen: Option<&Path>) -> (serde_json::Value, PathBuf) {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let loaded = scenario::load(&scenario_path(), &overrides).unwrap();
-    let out = scratch(name);
+    let out = scratch(&format!("push_{name}"));
     let options =
         RunOptions { out: out.clone(), resume: specimen.map(Path::to_path_buf), threads: 1, ..Default::default() };
-    let outcome = run(&loaded, &options).unwrap();
+    let outcome = run_rig(&loaded, &options).unwrap();
     assert_eq!(outcome.summary["status"], "test complete", "{name}: {}", outcome.summary);
     (outcome.summary, out)
 }
@@ -182,9 +178,9 @@ fn run_error(text: &str, overrides: &[&str]) -> String {
         Ok(l) => l,
         Err(e) => return e.to_string(),
     };
-    let out = scratch("bad");
+    let out = scratch("push_bad");
     let options = RunOptions { out: out.clone(), ..Default::default() };
-    let e = run(&loaded, &options).expect_err("a bad scenario must not run").to_string();
+    let e = run_rig(&loaded, &options).expect_err("a bad scenario must not run").to_string();
     assert!(!out.join("summary.json").exists(), "nothing is written for a bad scenario");
     e
 }
@@ -268,7 +264,7 @@ fn box_stl(size: [f64; 3]) -> String {
 
 #[test]
 fn a_mesh_sleeper_gets_the_mass_of_its_volume_and_bad_meshes_are_named() {
-    let dir = scratch("mesh");
+    let dir = scratch("push_mesh");
     std::fs::create_dir_all(&dir).unwrap();
     let good = dir.join("sleeper.stl");
     std::fs::write(&good, box_stl([1000.0, 140.0, 100.0])).unwrap();

@@ -1,11 +1,10 @@
 //! A sphere resting on a plane settles at the Hertz static overlap, and an
 //! elastic sphere bouncing on a plane keeps its energy.
 
-mod common;
 
 use ballast::contact::law::InteractionSpec;
 use ballast::math::{Real, Vec3};
-use common::*;
+use crate::util::*;
 use std::f64::consts::PI;
 
 const G: Real = 9.81;

@@ -2,11 +2,10 @@
 //! constant-torque theory predicts, and a tetrahedral heap stands still
 //! under EPSD while type A chatters.
 
-mod common;
 
 use ballast::contact::law::{InteractionSpec, RollingChoice};
 use ballast::math::{Real, Vec3};
-use common::*;
+use crate::util::*;
 use std::f64::consts::PI;
 
 const G: Real = 9.81;

@@ -2,6 +2,7 @@
 //! constructors, and the clump template files (shipped ones and bad ones).
 
 use std::f64::consts::PI;
+use crate::util::scratch;
 use std::path::{Path, PathBuf};
 
 use ballast::math::Vec3;
@@ -196,11 +197,9 @@ fn shipped_clump_templates_load() {
     assert_eq!(bonds, 19);
 }
 
-/// Writes `text` to a fresh file under the system temp folder.
+/// Writes `text` to a fresh file of this name.
 fn temp_file(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ballast_shape_mass_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
+    let path = scratch(&format!("shape_mass_{name}")).join(name);
     std::fs::write(&path, text).unwrap();
     path
 }

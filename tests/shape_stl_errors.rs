@@ -1,6 +1,7 @@
 //! Bad STL inputs, written to temporary files: each error names the file and
 //! says what is wrong and what would be right.
 
+use crate::util::scratch;
 use std::path::{Path, PathBuf};
 
 use ballast::shape::{LengthUnit, ScannedOptions, ShapeTemplate, TriangleMesh};
@@ -13,9 +14,7 @@ fn stone_triangles() -> Vec<Triangle> {
 }
 
 fn temp_path(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ballast_shape_stl_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    scratch(&format!("shape_stl_{name}")).join(name)
 }
 
 fn write_binary(name: &str, triangles: &[Triangle]) -> PathBuf {

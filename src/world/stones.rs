@@ -1,7 +1,7 @@
 //! The stones: rigid bodies made of one or more balls, stored as flat arrays
 //! and integrated by us (velocity Verlet, as LIGGGHTS `nve/sphere` and
 //! `multisphere`). rapier steps the structures; its per-body step overhead
-//! (~0.3 us, DESIGN.md §3) is twice LIGGGHTS' whole particle-step, so the
+//! (~0.3 us, docs/design.md §2) is twice LIGGGHTS' whole particle-step, so the
 //! thousands of stones live here and only meet rapier bodies through contacts.
 
 use crate::math::{Quat, Real, Vec3};

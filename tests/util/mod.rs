@@ -1,5 +1,5 @@
-//! Helpers shared by the physics tests: small worlds of one or two spheres.
-#![allow(dead_code)]
+//! Helpers shared by the tests: a scratch folder per test, and small
+//! worlds of one or two spheres for the contact physics.
 
 pub mod measured;
 
@@ -12,6 +12,34 @@ use ballast::world::stones::Placement;
 use ballast::world::structures::Motion;
 use rapier3d_f64::geometry::SharedShape;
 use std::f64::consts::PI;
+use ballast::run::{RunOptions, RunOutcome, run};
+use ballast::scenario::LoadedScenario;
+use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard};
+
+/// Held while a test runs a rig or a diagnosis: each keeps both cores busy
+/// on its own, so two at once only slow each other (and blur what each
+/// takes); lighter tests go on beside it.
+pub fn rig_lock() -> MutexGuard<'static, ()> {
+    static LOCK: Mutex<()> = Mutex::new(());
+    // A test that failed while holding it leaves nothing half-done behind.
+    LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// `ballast::run::run` under [`rig_lock`].
+pub fn run_rig(loaded: &LoadedScenario, options: &RunOptions) -> anyhow::Result<RunOutcome> {
+    let _alone = rig_lock();
+    run(loaded, options)
+}
+
+/// A fresh, empty folder for test `name` (names are unique across the
+/// suite: one process runs every test), under the build's scratch space.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("scratch").join(format!("{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("creating {}: {e}", dir.display()));
+    dir
+}
 
 pub fn material(name: &str, youngs_modulus: Real, poisson_ratio: Real, density: Real) -> Material {
     Material { name: name.into(), youngs_modulus, poisson_ratio, density }

@@ -1,7 +1,8 @@
 //! "Measured" data for hidden-effect tests: a run of a rig with an effect the
 //! model lacks, on another specimen seed, with Gaussian measurement noise.
 
-use ballast::run::{RunOptions, run};
+use super::run_rig;
+use ballast::run::RunOptions;
 use ballast::scenario;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
@@ -10,11 +11,10 @@ use std::path::{Path, PathBuf};
 /// Runs `scenario` with `overrides`, then writes its series with noise of
 /// `noise` x range added to `noisy` columns, to a fresh file; returns its path.
 pub fn measured(name: &str, scenario: &Path, overrides: &[&str], noisy: &[&str], noise: f64) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ballast_measured_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = super::scratch(&format!("measured_{name}"));
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let loaded = scenario::load(scenario, &overrides).unwrap();
-    run(&loaded, &RunOptions { out: dir.join("run"), ..Default::default() }).unwrap();
+    run_rig(&loaded, &RunOptions { out: dir.join("run"), ..Default::default() }).unwrap();
     let text = std::fs::read_to_string(dir.join("run/series.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

@@ -1,0 +1,46 @@
+//! The test suite, as one binary: each module is a file beside this one, and
+//! every module links the library once, here (23 binaries each linking
+//! rapier took most of the suite's build on two cores). Helpers shared by
+//! the modules are in `util/`.
+//!
+//! Run one group with a filter, e.g. `cargo test --release --test
+//! integration direct_shear::`. The heavy rig tests share one lock
+//! (`util::rig_lock`) so that two of them do not split the two cores.
+//!
+//! - Contact physics on one or two spheres: `resting_and_bouncing`,
+//!   `chung_ooi`, `rolling_resistance`, `bonded_clumps`.
+//! - Shapes and gradings: `shape_mass_properties`, `shape_scanned`,
+//!   `shape_stl_errors`, `psd_grading`.
+//! - Loads and control: `load_functions`, `load_train_passage`,
+//!   `control_servo`.
+//! - Input: `scenario_errors`, `rig_input_errors`.
+//! - Output and replay: `output_series`, `determinism_and_replay`.
+//! - Rigs: `direct_shear`, `push_test`, `cyclic_box`, `calibration`.
+//! - Comparison and diagnosis: `compare_metrics`, `compare_measured`,
+//!   `compare_rigs`, `diagnose`.
+
+mod util;
+
+mod bonded_clumps;
+mod calibration;
+mod chung_ooi;
+mod compare_measured;
+mod compare_metrics;
+mod compare_rigs;
+mod control_servo;
+mod cyclic_box;
+mod determinism_and_replay;
+mod diagnose;
+mod direct_shear;
+mod load_functions;
+mod load_train_passage;
+mod output_series;
+mod psd_grading;
+mod push_test;
+mod resting_and_bouncing;
+mod rig_input_errors;
+mod rolling_resistance;
+mod scenario_errors;
+mod shape_mass_properties;
+mod shape_scanned;
+mod shape_stl_errors;
