@@ -57,10 +57,9 @@ fn refit_angle(results: &serde_json::Value) -> f64 {
 /// quoted in the brief for these rigs, not checked here against a paper;
 /// qualitatively Zhou et al. 2001, Phys. Rev. E 64 021301: the angle of
 /// monosized spheres rises with both sliding and rolling friction, and heaps
-/// without rolling friction are low). The lower edge is
-/// widened by 2 deg for the scatter of a heap nine stones in radius (fit
-/// R^2 ~ 0.8; seeds 3, 4, 5 of this scenario gave 22.4, 22.6, 23.2 deg, and
-/// 29.8, 33.6, 33.1 deg with rolling resistance).
+/// without rolling friction are low). The lower edge is widened by 2 deg
+/// for the scatter of a heap nine stones in radius (the angles of a few
+/// specimens are in docs/seeds.md §1.2).
 #[test]
 fn repose_angle_of_frictional_spheres_and_rolling_resistance_raises_it() {
     let (plain, prepared) = run_scenario("repose_quick.toml", "repose", &[], None);

@@ -95,6 +95,13 @@ fn assert_matches_digitized(
     assert!(worst < tolerance, "{label}: digitized curve off by {:.1} % of peak", 100.0 * worst);
 }
 
+/// Test 1: two identical spheres (glass, limestone) meet head-on at 10 m/s
+/// each. Contact time, peak overlap and peak force match Hertz to 2 % (module
+/// notes); the digitized force-time curve lies within 4 % of the peak
+/// everywhere, the digitizer's own 1-2 % scatter with a margin (the curve is
+/// a second check beside Hertz, not the bar). Elastic (e = 1), the pair
+/// leaves at its approach speed to 0.1 %: only the integrator loses energy,
+/// at 2000 or more steps a contact.
 #[test]
 fn test1_elastic_normal_impact_of_two_identical_spheres() {
     for (name, e, nu, rho, curve) in
@@ -121,6 +128,10 @@ fn test1_elastic_normal_impact_of_two_identical_spheres() {
     }
 }
 
+/// Test 2: an elastic sphere (Al alloy, Mg alloy) hits a rigid wall at
+/// 0.2 m/s. Hertz contact time, peak overlap and peak force to 2 % (module
+/// notes), and the digitized force-time curve within 4 % of the peak, the
+/// digitizer's 1-2 % scatter with a margin, as in test 1.
 #[test]
 fn test2_elastic_normal_impact_of_a_sphere_with_a_rigid_wall() {
     for (name, e, nu, rho) in [("aluminium_alloy", 7.0e10, 0.30, 2699.0), ("magnesium_alloy", 4.0e10, 0.35, 1800.0)] {
@@ -141,6 +152,11 @@ fn test2_elastic_normal_impact_of_a_sphere_with_a_rigid_wall() {
     }
 }
 
+/// Test 3: a damped sphere (Al oxide, cast iron) hits a rigid wall at 3.9 m/s
+/// with input restitution 0.1 to 0.9, and rebounds with the input to 1 %. The
+/// damping coefficient is solved for the input e on the impact's own curve
+/// (src/contact/law/damping.rs), so the 1 % covers the engine's integration
+/// at about a thousand steps a contact, not the damping model.
 #[test]
 fn test3_damped_normal_impact_restitution_equals_input() {
     for (name, e, nu, rho) in [("aluminium_oxide", 3.8e11, 0.23, 4000.0), ("cast_iron", 1.0e11, 0.25, 7000.0)] {
@@ -416,11 +432,21 @@ fn spinning_impact(big_sphere: bool) {
     }
 }
 
+/// Test 6: a sphere (Al alloy, nylon) spinning at contact-point speed v_n
+/// tan(theta) hits a rigid wall, checked as `spinning_impact` says. In gross
+/// sliding beta is Walton's to 0.01 and the recoil tangent his to 1 %: as in
+/// test 4, the margin covers what impulse theory leaves out (the lever
+/// r - d/2, a finite contact time). In stick beta is the 1-D no-slip
+/// reference's to 0.01: the same law at 200,000 steps a contact against the
+/// engine's t_c/3600.
 #[test]
 fn test6_sphere_with_spin_on_a_rigid_wall() {
     spinning_impact(false);
 }
 
+/// Test 8: the spinning impact of test 6 on a sphere 5x larger and 1000x
+/// denser (nearly a wall; the stick reference takes the pair's R* and E*),
+/// with the same tolerances for the same reasons.
 #[test]
 fn test8_sphere_with_spin_on_a_much_larger_sphere() {
     spinning_impact(true);

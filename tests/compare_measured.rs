@@ -23,6 +23,10 @@ fn shear_error(name: &str, text: &str) -> (String, String) {
     (path.display().to_string(), message)
 }
 
+/// Rows split into one curve per value of `target_normal_stress_kPa`, in
+/// order of first appearance, even where they interleave; each curve keeps
+/// the file's row numbers, and nothing is converted. Exact: values are
+/// copied, not computed.
 #[test]
 fn rows_split_into_curves_by_the_curve_column_in_order() {
     // Rows of one curve need not be adjacent.
@@ -41,6 +45,8 @@ fn rows_split_into_curves_by_the_curve_column_in_order() {
     assert!(data.conversions().is_empty());
 }
 
+/// A file without `shear_stress_kPa` is refused, naming the file, the missing
+/// column and the columns it has.
 #[test]
 fn a_missing_channel_names_the_file_the_column_and_what_there_is() {
     let (path, message) = shear_error("missing", "shear_displacement_mm,normal_stress_kPa\n0,100\n1,100\n");
@@ -50,6 +56,8 @@ fn a_missing_channel_names_the_file_the_column_and_what_there_is() {
     assert!(message.contains("'shear_displacement_mm', 'normal_stress_kPa'"), "{message}");
 }
 
+/// When the main channel seems missing, a column of it in a unit ballast does
+/// not know (`shear_stress_psi`) is pointed out in the error.
 #[test]
 fn an_unknown_unit_is_pointed_out_when_the_channel_seems_missing() {
     let (path, message) = shear_error("unknown_unit", "shear_displacement_mm,shear_stress_psi\n0,0\n1,10\n");
@@ -58,6 +66,9 @@ fn an_unknown_unit_is_pointed_out_when_the_channel_seems_missing() {
     assert!(message.contains("'shear_stress_psi' has a unit that ballast does not know"), "{message}");
 }
 
+/// A shear displacement that falls is refused, naming the data row, the
+/// column and the value it fell from; in a file of several curves, the curve
+/// too.
 #[test]
 fn a_falling_independent_variable_names_the_row_and_the_curve() {
     let (path, message) = shear_error("falling", "shear_displacement_mm,shear_stress_kPa\n0,0\n1,40\n2,60\n1.5,65\n");
@@ -75,6 +86,8 @@ fn a_falling_independent_variable_names_the_row_and_the_curve() {
     assert!(message.contains("in the curve target_normal_stress_kPa = 200"), "{message}");
 }
 
+/// A unit of another dimension (a stress in mm) is refused, naming the unit
+/// the channel is compared in; so is a unit on a dimensionless channel.
 #[test]
 fn a_unit_of_another_dimension_is_refused() {
     let (path, message) = shear_error("wrong_dimension", "shear_displacement_mm,shear_stress_mm\n0,0\n1,10\n");
@@ -92,6 +105,10 @@ fn a_unit_of_another_dimension_is_refused() {
     assert!(message.contains("is dimensionless"), "{message}");
 }
 
+/// Metres and MPa convert to mm and kPa; each conversion is recorded with its
+/// factor and reported by the comparison, and a run keyed in kPa matches a
+/// key given in MPa. Values to 1e-9: a multiplication by a power of ten,
+/// which rounds.
 #[test]
 fn a_convertible_unit_is_converted_and_recorded() {
     let path = file(
@@ -133,6 +150,8 @@ fn a_convertible_unit_is_converted_and_recorded() {
     assert!(text.contains("converted shear_stress_MPa to shear_stress_kPa (x 1000)"), "{text}");
 }
 
+/// A value that is not a finite number (`NaN`) is refused, naming the file,
+/// the column and the value.
 #[test]
 fn a_value_that_is_not_a_number_names_the_file_and_column() {
     let (path, message) = shear_error("nan", "shear_displacement_mm,shear_stress_kPa\n0,0\n1,NaN\n");
@@ -141,6 +160,8 @@ fn a_value_that_is_not_a_number_names_the_file_and_column() {
     assert!(message.contains("'NaN' is not a finite number"), "{message}");
 }
 
+/// A curve column the user names (`bbi`) that the file lacks is refused,
+/// naming the file and the column.
 #[test]
 fn a_named_curve_column_must_exist() {
     let path = file("no_curve_column", "lateral_displacement_mm,lateral_force_kN\n0,0\n1,5\n");
@@ -151,6 +172,8 @@ fn a_named_curve_column_must_exist() {
     assert!(message.contains("curve column"), "{message}");
 }
 
+/// A simulated curve without the rig's main channel is refused like a
+/// measured one, naming its source and the missing column.
 #[test]
 fn simulated_curves_are_checked_like_measured_ones() {
     let measured = MeasuredData::from_curves(

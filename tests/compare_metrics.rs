@@ -17,6 +17,10 @@ fn grid(to: f64, step: f64) -> Vec<f64> {
     (0..=(to / step).round() as usize).map(|k| k as f64 * step).collect()
 }
 
+/// A curve scaled by 0.82 gives -18 % as peak and initial-stiffness error, an
+/// RMSE of 0.18 rms(measured), that over the range 100 as NRMSE, and a
+/// negative bias. Each figure is exact arithmetic on the same numbers, so the
+/// tolerances (1e-12 to 1e-9) allow only for rounding.
 #[test]
 fn a_scaled_curve_gives_its_scale_as_peak_error_and_nrmse() {
     let x = grid(40.0, 0.25);
@@ -38,6 +42,8 @@ fn a_scaled_curve_gives_its_scale_as_peak_error_and_nrmse() {
     assert!((stiffness.percent.unwrap() + 18.0).abs() < 1e-9);
 }
 
+/// A curve shifted by +7 gives a bias of 7 and an NRMSE of 7 over the range
+/// 200, to 1e-12 (rounding); a flat measured curve has no NRMSE.
 #[test]
 fn an_offset_curve_gives_the_offset_as_bias_and_nrmse() {
     let x = grid(40.0, 0.5);
@@ -50,6 +56,9 @@ fn an_offset_curve_gives_the_offset_as_bias_and_nrmse() {
     assert_eq!(nrmse(&[1.0, 2.0], &[3.0, 3.0]), None);
 }
 
+/// The least-squares Mohr-Coulomb fit of three points on an exact line
+/// tau = c + sigma tan(phi) returns phi and c to 1e-9 (rounding of the fit),
+/// negative cohesion included; points at one normal stress give no line.
 #[test]
 fn mohr_coulomb_recovers_an_exact_line() {
     for (phi, c) in [(40.0f64, 10.0), (35.0, 0.0), (52.5, -3.0)] {
@@ -64,6 +73,11 @@ fn mohr_coulomb_recovers_an_exact_line() {
     assert_eq!(mohr_coulomb(&[(100.0, 80.0), (100.0, 90.0)]), None);
 }
 
+/// LRF3.5 is the trapezoid area to 3.5 mm: exact to rounding (1e-12) on a
+/// piecewise-linear curve, with the end between samples interpolated. On
+/// F = 20 (1 - e^(-x/0.8)) sampled every 1 um it matches the closed form to
+/// 1e-5, a margin over the trapezoid rule's error there (about 4e-8). A push
+/// that stops short of 3.5 mm has none.
 #[test]
 fn lrf35_is_the_area_to_3_5_mm() {
     // 10 kN/mm to 1 mm, then 10 kN: 5 + 2.5 x 10 = 30 kN mm; 3.5 mm falls
@@ -83,6 +97,11 @@ fn lrf35_is_the_area_to_3_5_mm() {
     assert_eq!(lrf35(&[0.0, 1.0, 3.0], &[0.0, 5.0, 8.0]), None);
 }
 
+/// Two curves align on the measured abscissae within their overlap (0 to 20
+/// of the measured 0 to 40 mm), the simulation interpolated there, with
+/// coverage 20.5 / 40. Lines interpolate exactly, so 1e-12 is rounding. At a
+/// repeated abscissa interpolation takes the later point; curves that do not
+/// overlap do not align.
 #[test]
 fn alignment_interpolates_over_the_overlap_and_reports_coverage() {
     let measured_x = grid(40.0, 1.0);
@@ -104,6 +123,10 @@ fn alignment_interpolates_over_the_overlap_and_reports_coverage() {
     assert_eq!(align((&[5.0, 6.0], &[0.0, 1.0]), (&[0.0, 1.0], &[0.0, 1.0])), None);
 }
 
+/// Settlement errors are kept per decade of cycles (1-10, 11-100, 101-1000,
+/// the last cut at 150): +10 % in the first decade, where the simulation is
+/// 10 % high, zero after. Means of the same numbers, so 1e-9 and 1e-12 are
+/// rounding.
 #[test]
 fn settlement_errors_are_kept_per_decade_of_cycles() {
     let cycles: Vec<f64> = (1..=150).map(f64::from).collect();

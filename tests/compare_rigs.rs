@@ -42,6 +42,12 @@ fn words(comparison: &Comparison, curve: usize) -> Vec<&str> {
     comparison.curves[curve].phases.iter().map(|p| p.words.as_str()).collect()
 }
 
+/// Simulated shear curves that are the measured ones scaled (0.82 and 1.25,
+/// dilation 0.6 and 1.1) give those scales as every phase's error, in words
+/// ("18 % low") and numbers: the phases are linear fits, which a scaled curve
+/// scales exactly, so 1e-9 is rounding. The headline's worst peak error is
+/// 25 %. The measured peak lies within a sample spacing (0.25 mm) of the true
+/// 5 mm, as a parabola fitted over a window of a skewed curve does.
 #[test]
 fn direct_shear_phases_say_how_much_and_which_way() {
     let measured = MeasuredData::from_curves(
@@ -79,6 +85,12 @@ fn direct_shear_phases_say_how_much_and_which_way() {
     assert_eq!(comparison.headline.worst_peak_error_percent.map(f64::round), Some(25.0));
 }
 
+/// Runs read back from series files, one per normal stress, against one
+/// measured file of three curves: the Mohr-Coulomb fits return the lines the
+/// peaks were built on (40 deg and 10 kPa measured, 35 deg and 5 kPa
+/// simulated) to 0.05 deg and 0.05 kPa, the bias of the fitted peaks (see the
+/// comment in the body), and the report prints them. With two runs of three,
+/// the third curve is listed as not simulated and the lines have two points.
 #[test]
 fn mohr_coulomb_errors_from_runs_read_as_files() {
     let dir = scratch("compare_mohr_coulomb");
@@ -145,6 +157,10 @@ fn mohr_coulomb_errors_from_runs_read_as_files() {
     assert!(partial.to_text().contains("not simulated: 350 kPa"));
 }
 
+/// The headline error is the mean over curves of NRMSE plus PHASE_WEIGHT
+/// times the mean absolute phase error: recomputed here from the report's
+/// parts to 1e-12 (the same arithmetic). The JSON carries it, and a perfect
+/// model gives 0 with every phase "within 0.5 %".
 #[test]
 fn the_headline_follows_its_formula_and_is_zero_for_a_perfect_model() {
     let measured = MeasuredData::from_curves(
@@ -190,6 +206,11 @@ fn push_curve(source: &str, f_max: f64, to: f64) -> Curve {
     )
 }
 
+/// A push curve 10 % below the measured one gives -10 % on LRF3.5 (to 1e-9,
+/// rounding) and on every phase; the measured LRF3.5 matches the closed form
+/// to 1e-4, a margin over the trapezoid rule's error at 0.01 mm steps (about
+/// 4e-6). A model that stops at 2 mm covers half the range and has no LRF3.5
+/// and no late phase.
 #[test]
 fn push_test_lrf35_and_phases() {
     let measured =
@@ -211,6 +232,13 @@ fn push_test_lrf35_and_phases() {
     assert!(short.to_text().contains("the model covers 50 % of the measured range: 0 to 2 of 0 to 4"));
 }
 
+/// A trace of 20 samples a cycle (10 + 2 log10 N, plus an elastic part that
+/// vanishes at whole cycles) against lab data of one row a cycle (5 + 4
+/// log10 N): the main curve is the trace at whole cycles (100 points), the
+/// phases say "33 % high" by cycle 10 and "50 % low" on the long-term rate,
+/// and the rates are 2 and 4 mm per decade. Both curves are exact lines in
+/// log N at whole cycles, where the trace has samples, so 1e-6 and 1e-9 are
+/// margins for rounding.
 #[test]
 fn cyclic_box_first_cycles_and_long_term_rate() {
     // Lab data: permanent settlement once per cycle, 5 + 4 log10 N mm.

@@ -48,6 +48,12 @@ fn settled_after(history: &[(f64, f64)]) -> Option<usize> {
     (0..history.len()).find(|&i| history[i..].iter().all(|(s, _)| (s - 1.0).abs() <= 0.02))
 }
 
+/// At a true stiffness of half, once and twice the servo's estimate, the
+/// stress settles within +-2 % of the target in under 100 steps and
+/// overshoots by at most 1 %: the module's bars. The loop's roots are real up
+/// to twice the estimate (src/control/tuning.rs), so only the integral
+/// overshoots, and little. After 2000 steps the error is below 1e-9, i.e.
+/// rounding.
 #[test]
 fn converges_within_2_percent_and_overshoots_under_1_percent() {
     // The true stiffness at half, equal to and twice the servo's estimate.
@@ -63,6 +69,11 @@ fn converges_within_2_percent_and_overshoots_under_1_percent() {
     }
 }
 
+/// From 1 mm away with a 0.05 m/s limit, the plate moves at exactly the limit
+/// for the first 1900 of the 2000 steps the gap takes, and never faster; the
+/// integral does not wind up on the way (it acts only within 5 % of the
+/// target), so the overshoot stays under 1 % and the stress settles within
+/// 2 % by step 2200, 10 % after the gap closes.
 #[test]
 fn approaches_at_the_velocity_limit_without_winding_up() {
     let limit = 0.05;
@@ -77,6 +88,12 @@ fn approaches_at_the_velocity_limit_without_winding_up() {
     assert!(settled_after(&history).expect("settles") < 2200);
 }
 
+/// With the specimen receding at 0.1 m/s from step 2000, the PI servo keeps
+/// the stress within the 2 % band, which a proportional servo alone leaves
+/// (it lags by v / G = 2.2 %), and ends within 1e-3 of the target (a margin:
+/// the error decays geometrically). The proportional servo's lag is v / G to
+/// 1e-6: that is the discrete loop's exact steady state, and its transient
+/// has halved every step for 4000 steps.
 #[test]
 fn holds_the_target_while_the_specimen_recedes() {
     // At 0.1 m/s a proportional servo alone lags by v / G = 2.2 % of the
@@ -96,6 +113,7 @@ fn holds_the_target_while_the_specimen_recedes() {
     assert!((lag - expected).abs() < 1e-6, "lag {lag} vs {expected}");
 }
 
+/// Below the target the plate moves towards the specimen, above it away.
 #[test]
 fn velocity_sign_follows_the_stress_error() {
     let mut servo = Servo::tuned(TARGET, AREA, STIFFNESS, DT, 1.0);
@@ -104,6 +122,10 @@ fn velocity_sign_follows_the_stress_error() {
     assert!(servo.velocity(1.5 * TARGET, DT) < 0.0, "above target: away");
 }
 
+/// PFC's rule: the proportional gain removes half the stress error in a step
+/// (G K dt / A = 0.5), and the integral time is 8 proportional time constants
+/// of 2 dt (G / G_i = 16 dt); both to rounding (1e-15 on 0.5, 1e-18 on
+/// 1.6e-4 s).
 #[test]
 fn pfc_rule_removes_half_the_error_per_step() {
     let gains = gains_from_stiffness(AREA, STIFFNESS, DT);
@@ -112,6 +134,8 @@ fn pfc_rule_removes_half_the_error_per_step() {
     assert!((gains.gain_p / gains.gain_i - 16.0 * DT).abs() < 1e-18);
 }
 
+/// A servo serialised mid-run, its integral carrying state, continues on the
+/// same plant bit for bit.
 #[test]
 fn a_checkpointed_servo_resumes_bit_for_bit() {
     let mut servo = Servo::tuned(TARGET, AREA, STIFFNESS, DT, 1.0);
@@ -127,6 +151,9 @@ fn a_checkpointed_servo_resumes_bit_for_bit() {
     assert_eq!(straight, again);
 }
 
+/// A NaN target, a velocity limit that is not positive and a negative gain
+/// are refused, each naming `rig.servo.<field>` and, where the test checks
+/// it, the value or what is allowed.
 #[test]
 fn bad_servo_values_are_named() {
     let file = Path::new("case.toml");

@@ -98,6 +98,15 @@ fn mean_curve(curves: &[Vec<f64>]) -> Vec<f64> {
     (0..curves[0].len()).map(|i| curves.iter().map(|c| c[i]).sum::<f64>() / n).collect()
 }
 
+/// Seed 004's shape order on the means of six specimens after 10 cycles
+/// (module notes): every model's mean curve grows at a falling rate, spheres
+/// settle more than clumps on every specimen, and the means order
+/// spheres > rolling resistance > clumps > scanned stones. The factors 0.85,
+/// 1.15, 0.75 and 0.9 lie between 1 and the ratios measured on these
+/// specimens (docs/seeds.md §5.5): each asserts an order with a margin, not
+/// the ratio. Every model holds the same solid volume to 1 %: the shapes'
+/// `scale`s are given to 3-4 figures, a quarter of a percent of volume at
+/// most.
 #[test]
 fn settlement_grows_at_a_falling_rate_and_orders_the_shape_models() {
     let models: [(&str, &[&str]); 4] =
@@ -261,6 +270,9 @@ fn assert_names(e: &impl std::fmt::Display, parts: &[&str]) {
     }
 }
 
+/// A sleeper wider than the box, or three sleepers and their gaps longer than
+/// it, are refused at `rig.sleeper_size`, naming the file, the sizes and the
+/// box's.
 #[test]
 fn a_sleeper_wider_than_the_box_is_refused() {
     let e = load_error(&["rig.sleeper_size=[0.1, 0.3, 0.06]"]);
@@ -274,6 +286,10 @@ fn a_sleeper_wider_than_the_box_is_refused() {
     assert_names(&e, &["3 sleepers", "0.34", "box length 0.28 m"]);
 }
 
+/// Rails that cannot lie on the sleepers are refused, saying why: on one
+/// sleeper (`rig.rails.count`), longer than the box or too short to reach the
+/// end sleepers' middles (`rig.rails.size`), spaced wider than the sleepers
+/// are long (`rig.rails.spacing`).
 #[test]
 fn rails_that_cannot_lie_on_the_sleepers_are_refused() {
     let rails = |table: &str| format!("rig.rails={{{table}, material=\"steel\"}}");
@@ -302,6 +318,8 @@ fn rails_that_cannot_lie_on_the_sleepers_are_refused() {
     assert_names(&e, &["is 0.25 m", "span 0.27 m", "sleeper length 0.2 m"]);
 }
 
+/// A fill region larger than the box is refused when the rig is built, naming
+/// the region and the box's extent, and nothing is written.
 #[test]
 fn a_specimen_region_larger_than_the_box_is_refused() {
     // The region is checked against the box when the rig is built, before
@@ -315,6 +333,9 @@ fn a_specimen_region_larger_than_the_box_is_refused() {
     assert!(!out.join("summary.json").exists(), "nothing is written for a refused scenario");
 }
 
+/// Non-finite load parameters (an amplitude, a sinusoid's max, a table point)
+/// are refused at their key with the value; a constant load, which has no
+/// cycles, is refused at `rig.cycles` with a pointer to `test_duration`.
 #[test]
 fn a_load_function_with_non_finite_values_is_refused() {
     let e = load_error(&["rig.load.amplitude=inf"]);
@@ -336,6 +357,8 @@ fn a_load_function_with_non_finite_values_is_refused() {
     assert_names(&e, &["constant", "test_duration"]);
 }
 
+/// A negative `rig.preparation_friction` is refused with the file, its value
+/// and ">= 0".
 #[test]
 fn a_negative_preparation_friction_is_refused() {
     let e = load_error(&["rig.preparation_friction=-0.3"]);

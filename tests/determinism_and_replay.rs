@@ -37,6 +37,9 @@ fn run_with_threads(threads: usize, steps: u64) -> String {
     state_hash(&world)
 }
 
+/// 30,000 steps of a mixed scenario (spheres, clumps, scanned stones, EPSD
+/// rolling resistance, in contact) give the same state hash on one thread and
+/// on two: forces are reduced per body in a fixed order.
 #[test]
 fn one_and_two_threads_give_the_same_state() {
     let one = run_with_threads(1, 30_000);
@@ -44,6 +47,8 @@ fn one_and_two_threads_give_the_same_state() {
     assert_eq!(one, two);
 }
 
+/// A checkpoint saved at step 12,000 and run 18,000 steps more gives the
+/// state hash of 30,000 steps run straight.
 #[test]
 fn resumed_checkpoint_continues_bit_for_bit() {
     let loaded = mixed_scenario();
@@ -73,6 +78,9 @@ fn summary_hash(dir: &Path) -> String {
     v["state_hash"].as_str().unwrap().to_string()
 }
 
+/// Through `ballast run`: a run resumed on one thread from the checkpoint
+/// another wrote on two threads at step 12,000 ends with that run's state
+/// hash, and its series starts after t = 0.
 #[test]
 fn cli_resume_matches_the_uninterrupted_run() {
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/settle.toml");

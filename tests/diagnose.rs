@@ -13,12 +13,11 @@
 //! The default suite's diagnoses of the quick box try three of its five
 //! effects (rolling resistance, interparticle friction, cohesion), and those
 //! of the push test and the cyclic box two: every effect's trials prepare
-//! specimens of their own on these rigs (~17 runs an effect, ~8 s each), so
-//! the model side of all five effects of the quick box takes ~7 min on two
-//! cores and the suite's ten diagnoses ~10 min. The tests that need every
-//! effect, or clumps (a clump run takes a minute), are long checks outside
-//! the default suite: `cargo test --release --test diagnose -- --ignored`
-//! (about an hour on two cores).
+//! specimens of their own on these rigs, so each effect tried costs a set of
+//! rig runs. The tests that need every effect, or clumps, are long checks
+//! outside the default suite: `cargo test --release --test integration
+//! diagnose:: -- --ignored`. What each costs is in docs/diagnosis.md, "The
+//! default suite's diagnoses".
 
 use crate::util::measured::measured;
 use crate::util::{rig_lock, scratch};
@@ -118,6 +117,10 @@ fn hidden_rolling_resistance_is_recovered(effects: Option<&[&str]>) {
     assert!(d.final_error <= d.floor, "misfit {} after applying it, floor {}", d.final_error, d.floor);
 }
 
+/// Hidden rolling resistance among the suite's three effects, as
+/// `hidden_rolling_resistance_is_recovered` states: above the quick box's
+/// stated limit, so a failure is one of the misses the method allows only if
+/// the limit is honest (module notes).
 #[test]
 fn hidden_rolling_resistance_is_ranked_first_and_recovered() {
     hidden_rolling_resistance_is_recovered(QUICK_EFFECTS);
@@ -372,21 +375,31 @@ const CYCLIC: Handful = Handful {
     truth: 0.25,
 };
 
+/// The push test's null case (`PUSH`): on lab seed 99 with 3 % noise on the
+/// lateral force, no effect is supported.
 #[test]
 fn push_test_null_data_support_no_effect() {
     PUSH.null_case();
 }
 
+/// The push test's hidden case (`PUSH`): the lab's rolling friction 0.05
+/// instead of 0.3, above the stated limit, is ranked first and supported, its
+/// interval holding 0.05.
 #[test]
 fn push_test_hidden_rolling_resistance_is_ranked_first() {
     PUSH.hidden_case();
 }
 
+/// The cyclic box's null case (`CYCLIC`): on lab seed 99 with 2 % noise on
+/// the permanent settlement, no effect is supported.
 #[test]
 fn cyclic_box_null_data_support_no_effect() {
     CYCLIC.null_case();
 }
 
+/// The cyclic box's hidden case (`CYCLIC`): the lab's stone friction 0.25
+/// instead of 0.7, above the stated limit, is ranked first and supported, its
+/// interval holding 0.25.
 #[test]
 fn cyclic_box_hidden_lower_friction_is_ranked_first() {
     CYCLIC.hidden_case();

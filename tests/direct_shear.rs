@@ -32,6 +32,12 @@ fn number(v: &serde_json::Value, key: &str) -> f64 {
     v[key].as_f64().unwrap_or_else(|| panic!("{key} missing in {v}"))
 }
 
+/// From one prepared specimen: the peak shear stress rises from 50 to 100 to
+/// 200 kPa; the servo holds the normal stress within 2 % of its target while
+/// shearing (after the first tenth of the displacement; the band the servo
+/// is held to in control_servo); and rolling resistance (EPSD, mu_r = 0.3)
+/// raises the peak friction angle by more than 1 deg, a floor that only a
+/// real effect clears, not the effect's size.
 #[test]
 fn peak_rises_with_normal_stress_rolling_resistance_raises_friction_and_the_servo_holds() {
     let (at_100, prepared) = shear("100", &[], None);
@@ -62,8 +68,8 @@ fn peak_rises_with_normal_stress_rolling_resistance_raises_friction_and_the_serv
 
 /// Clumps of four spheres: each sub-sphere's dashpot carries its whole
 /// stone's mass, so the plate's stress jumps more with its velocity than
-/// over spheres; the servo cuts its gains for that (before, the stress
-/// alternated step by step between the target and 6 % above it).
+/// over spheres; the servo cuts its gains for that, and holds the normal
+/// stress within the same 2 % as over spheres.
 #[test]
 fn the_servo_holds_a_clump_specimen_within_2_percent() {
     let loaded =

@@ -16,6 +16,9 @@ fn error_of(load: &LoadFunction) -> String {
     load.validate(Path::new("case.toml"), "rig.load").expect_err("must be rejected").to_string()
 }
 
+/// A constant is its value at every time, with no period and no cycles; a
+/// ramp holds `from` before its start, rises linearly (to 1e-9 N: rounding)
+/// and holds `to` after its end.
 #[test]
 fn constant_and_ramp() {
     let c = parse("kind = \"constant\"\nvalue = 2200.0");
@@ -31,6 +34,11 @@ fn constant_and_ramp() {
     assert_eq!(r.value(10.0), 2200.0);
 }
 
+/// Seed 003's sinusoid starts at its minimum B, is at the mean a quarter
+/// period in, peaks at A half a period in and is back at B after one, still
+/// exact at the 1000th peak (the phase is reduced per cycle); a start phase
+/// of pi starts it at the peak. Tolerances are rounding: 1e-12 to 1e-6 N on
+/// loads up to 54 kN.
 #[test]
 fn seed003_sinusoid_starts_at_b_and_peaks_at_a() {
     let s = parse("kind = \"sinusoid\"\nmin = 2210.0\nmax = 54000.0\nfrequency = 11.11");
@@ -51,6 +59,10 @@ fn seed003_sinusoid_starts_at_b_and_peaks_at_a() {
     assert!(close(shifted.value(0.5), 0.0, 1e-12));
 }
 
+/// A haversine pulse rises from the base to base + amplitude at mid-pulse,
+/// rests at the base, repeats every pulse + rest (0.4 s), and counts cycles
+/// as time over period; values to 1e-9 N, period and cycles to 1e-15 and
+/// 1e-12: rounding.
 #[test]
 fn haversine_pulse_then_rest() {
     let h = parse("kind = \"haversine\"\namplitude = 1000.0\npulse_duration = 0.1\nrest_time = 0.3\nbase = 50.0");
@@ -100,6 +112,8 @@ fn seed004_pulses_peak_and_rest() {
     }
 }
 
+/// The seed 004 pulse's `rest` parses by its equation's name and defaults to
+/// eq 35 (a rest of Tc).
 #[test]
 fn seed004_rest_variants_parse_by_name() {
     let f = parse("kind = \"seed004_pulse\"\namplitude = 62000.0\ncycle_time = 0.05\nrest = \"eq37_rest_3tc\"");
@@ -108,6 +122,8 @@ fn seed004_rest_variants_parse_by_name() {
     assert_eq!(default, seed004(Seed004Rest::Eq35RestTc));
 }
 
+/// A table interpolates linearly between its points (to 1e-12 N: rounding)
+/// and holds its first and last values outside them.
 #[test]
 fn table_interpolates_and_holds_the_ends() {
     let t = parse("kind = \"table\"\npoints = [[0.0, 0.0], [1.0, 100.0], [3.0, -100.0]]");
@@ -119,6 +135,7 @@ fn table_interpolates_and_holds_the_ends() {
     assert_eq!(t.value(9.0), -100.0);
 }
 
+/// An unknown `kind` does not parse, and a misspelt field is named.
 #[test]
 fn unknown_kind_and_field_are_rejected() {
     assert!(toml::from_str::<LoadFunction>("kind = \"square\"\nvalue = 1.0").is_err());
@@ -126,6 +143,9 @@ fn unknown_kind_and_field_are_rejected() {
     assert!(err.contains("valu"), "{err}");
 }
 
+/// NaN and infinite parameters, which TOML writes literally, are refused at
+/// their key (`rig.load.points[1]`, `.frequency`, `.amplitude`) with the
+/// value.
 #[test]
 fn non_finite_parameters_name_the_key_and_value() {
     // TOML writes nan and inf literally; they parse and must then be refused.
@@ -143,6 +163,10 @@ fn non_finite_parameters_name_the_key_and_value() {
     assert!(msg.contains("rig.load.amplitude") && msg.contains("NaN"), "{msg}");
 }
 
+/// Out-of-range parameters are refused at their key, saying what is allowed:
+/// a sinusoid in seed 003's negative sign (with the positive form to write),
+/// a negative pulse amplitude, table times that do not increase, a zero ramp
+/// duration, a negative rest.
 #[test]
 fn out_of_range_parameters_say_what_is_allowed() {
     let seed_sign = parse("kind = \"sinusoid\"\nmin = -2210.0\nmax = -54000.0\nfrequency = 11.11");

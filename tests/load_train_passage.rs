@@ -36,6 +36,11 @@ fn time_at(t: &TrainPassage, x: f64) -> f64 {
     (t.lead_in() - x) / t.speed
 }
 
+/// Equilibrium: under one static axle the rail-seat forces of all sleepers
+/// sum to the axle load to 1 %, with the axle over a sleeper, a quarter and
+/// half way between. The smeared foundation's influence line integrates to
+/// the axle load exactly; sampled at sleepers beta s = 0.96 apart it is off
+/// by up to about 0.5 %.
 #[test]
 fn a_static_axle_is_carried_by_the_sleepers_around_it() {
     let t = train(ONE_AXLE);
@@ -49,6 +54,12 @@ fn a_static_axle_is_carried_by_the_sleepers_around_it() {
     }
 }
 
+/// Under the axle a rail seat carries Q beta s / 2 of a wheel load Q (two
+/// seats for a sleeper, plus the preload), with beta the BOEF formula's;
+/// at the default lead-in of 3 pi / beta the load is the preload to 1e-4 of
+/// the peak (|eta| < 1e-4 there); at beta x = pi the uplift is e^-pi of the
+/// peak. The other tolerances (1e-12, 1e-6 N, 1e-6 of the peak) are rounding
+/// of the same closed forms.
 #[test]
 fn peak_under_the_axle_is_q_beta_s_over_2_per_rail_seat() {
     let mut t = train(ONE_AXLE);
@@ -66,6 +77,12 @@ fn peak_under_the_axle_is_q_beta_s_over_2_per_rail_seat() {
     assert!((uplift + peak * (-std::f64::consts::PI).exp()).abs() < 1e-6 * peak);
 }
 
+/// A train of 50 four-axle cars: the load is the brute-force sum over every
+/// wheel to 1e-6 N (the same terms in another order, less those past the
+/// cutoff, each below e^-40 of a wheel's), and with k_pad = 2e8 N/m the load
+/// midway between a bogie's axles is back at the preload within 2 % of the
+/// peak (seed 003's point B: 1.25 m from each axle the influence line is near
+/// its zero at 3 pi / 4).
 #[test]
 fn a_long_train_is_the_sum_of_every_wheel() {
     // 50 cars of two 2.5 m bogies with centres 14 m apart, 20 m cars.
@@ -104,6 +121,8 @@ preload = 2200.0
     assert!((influence(0.0) - 1.0).abs() < 1e-15);
 }
 
+/// A train passage has no period; its cycles are the axles that have passed
+/// the sleeper (at 10 m/s, axles 5 to 27.5 m ahead), counted exactly.
 #[test]
 fn cycles_count_axles_passed() {
     let text = r#"
@@ -128,6 +147,9 @@ lead_in = 5.0
     }
 }
 
+/// Bad trains are refused at their key: spacings that do not fit the axles,
+/// several cars without `car_length`, 3 rail seats, a NaN speed, a negative
+/// axle load; a misspelt field does not parse.
 #[test]
 fn bad_trains_are_named() {
     let spacing = ONE_AXLE.replace("[180000.0]", "[180000.0, 180000.0]");

@@ -21,6 +21,9 @@ fn channels() -> Vec<Channel> {
     ]
 }
 
+/// Awkward values (0.1 + 0.2, -0.0, subnormals, the f64 extremes, 17-digit
+/// values) read back bit for bit, and every row is on disk while the writer
+/// is still open.
 #[test]
 fn awkward_values_round_trip_bit_for_bit() {
     let rows = [
@@ -48,6 +51,7 @@ fn awkward_values_round_trip_bit_for_bit() {
     }
 }
 
+/// A file of a header only reads as a series of no rows, its columns empty.
 #[test]
 fn header_only_series_reads_as_empty() {
     let path = series_file("header_only");
@@ -58,6 +62,8 @@ fn header_only_series_reads_as_empty() {
     assert_eq!(series.column("time_s"), Some(&[][..]));
 }
 
+/// The writer refuses a row of the wrong width, saying how many values it
+/// had, and a duplicate column, naming it.
 #[test]
 fn writer_refuses_rows_of_the_wrong_width_and_duplicate_columns() {
     let path = series_file("width");
@@ -70,6 +76,9 @@ fn writer_refuses_rows_of_the_wrong_width_and_duplicate_columns() {
     fs::remove_file(&path).unwrap();
 }
 
+/// A spreadsheet's file (byte-order mark, CRLF, quotes, a comment, a blank
+/// line) reads; the unit comes from the column name, and kN converts to N
+/// exactly (1000 times 0.25 and 0.5).
 #[test]
 fn measured_data_in_other_units_converts() {
     let path = series_file("measured");
@@ -108,6 +117,7 @@ fn assert_refused(name: &str, text: &str, parts: &[&str]) {
     }
 }
 
+/// A value that is not a number is refused with its line, column and value.
 #[test]
 fn non_numeric_value() {
     assert_refused(
@@ -117,17 +127,21 @@ fn non_numeric_value() {
     );
 }
 
+/// NaN and infinities are refused with their line, column and value.
 #[test]
 fn nan_and_infinity() {
     assert_refused("nan", "time_s,force_N\n0,1\n0.1,NaN\n", &["line 3", "column 'force_N'", "'NaN'"]);
     assert_refused("inf", "time_s,force_N\n-inf,1\n", &["line 2", "column 'time_s'", "'-inf'"]);
 }
 
+/// An empty value is refused with its line and column.
 #[test]
 fn empty_value() {
     assert_refused("empty_value", "time_s,force_N\n0,1\n0.1,\n", &["line 3", "column 'force_N'", "value ''"]);
 }
 
+/// A row with too few values names its line, its count, the column count and
+/// the first column it lacks.
 #[test]
 fn too_few_values() {
     assert_refused(
@@ -137,6 +151,8 @@ fn too_few_values() {
     );
 }
 
+/// A row with too many values names its line, its count, the column count and
+/// the first extra value with its column number.
 #[test]
 fn too_many_values() {
     assert_refused(
@@ -146,6 +162,7 @@ fn too_many_values() {
     );
 }
 
+/// Line numbers count comments and blank lines, so they are an editor's.
 #[test]
 fn lines_count_comments_and_blank_lines() {
     assert_refused(
@@ -155,12 +172,14 @@ fn lines_count_comments_and_blank_lines() {
     );
 }
 
+/// An empty file, or one of comments only, is refused for its missing header.
 #[test]
 fn empty_file() {
     assert_refused("empty", "", &["line 1", "empty", "header"]);
     assert_refused("only_comments", "# nothing here\n", &["empty", "header"]);
 }
 
+/// A duplicate column is refused, naming both column numbers.
 #[test]
 fn duplicate_column() {
     assert_refused(
@@ -170,6 +189,8 @@ fn duplicate_column() {
     );
 }
 
+/// One channel in two units (`force_N`, `force_kN`) is refused, naming both
+/// columns.
 #[test]
 fn same_channel_in_two_units() {
     assert_refused(
@@ -179,11 +200,13 @@ fn same_channel_in_two_units() {
     );
 }
 
+/// A column without a name is refused with its number.
 #[test]
 fn unnamed_column() {
     assert_refused("unnamed", "time_s,,force_N\n0,1,2\n", &["line 1", "column 2", "no name"]);
 }
 
+/// A file that cannot be read is refused with its path and "cannot read".
 #[test]
 fn missing_file() {
     let path = series_file("missing");

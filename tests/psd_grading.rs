@@ -21,6 +21,10 @@ fn fraction_of(g: &Grading, d: f64) -> usize {
         .unwrap_or_else(|| panic!("{mm} mm lies in no fraction"))
 }
 
+/// Every shipped grading's shares sum to 1 (to 1e-12: rounding of the sum),
+/// each name is unique and loads by name, seed 002's misprinted No. 4 row is
+/// corrected, and a name that is not shipped is refused, listing those that
+/// are.
 #[test]
 fn shipped_tables_are_closed_and_named_once() {
     for (i, table) in NAMED.iter().enumerate() {
@@ -76,6 +80,9 @@ fn drawn_mass_fractions_match_the_table() {
     assert!(worst < 0.005, "worst share error {worst}");
 }
 
+/// By number, 2000 stones of No. 4 split over its fractions in the table's
+/// shares to within one stone: the counts are apportioned by largest
+/// remainder.
 #[test]
 fn number_basis_counts_stones_per_fraction() {
     let g = psd::AREMA_NO_4.grading();
@@ -90,6 +97,10 @@ fn number_basis_counts_stones_per_fraction() {
     }
 }
 
+/// Drawn to a solid volume (0.05 m^3 of No. 24), the stones' volume meets the
+/// target within two of the largest stones per fraction: each fraction's
+/// count is rounded to a whole stone, and its sizes are stratified so that
+/// their volume stays within a stone of its expectation.
 #[test]
 fn solid_volume_is_met_to_within_a_stone_per_fraction() {
     let g = psd::AREMA_NO_24.grading();
@@ -101,6 +112,11 @@ fn solid_volume_is_met_to_within_a_stone_per_fraction() {
     assert!((drawn - target).abs() <= slack, "{drawn} vs {target}");
 }
 
+/// Within a fraction (10-40 mm) sizes are log-uniform: the median and
+/// quartiles of 1001 stones lie within 0.1 mm of 20 mm, 10 x 4^(1/4) and
+/// 10 x 4^(3/4). The draws are stratified, one per 1/1001 of log size, so the
+/// k-th smallest lies within 0.03 mm of its quantile. The same seed draws the
+/// same sizes, another seed others.
 #[test]
 fn sizes_are_log_uniform_within_a_fraction_and_repeatable() {
     let g = Grading::from_table(Path::new("t.toml"), "g", &[10.0, 40.0], &[0.0, 100.0]).unwrap();
@@ -121,6 +137,8 @@ fn sizes_are_log_uniform_within_a_fraction_and_repeatable() {
     assert!(sizes[0] >= 0.010 && sizes[1000] <= 0.040);
 }
 
+/// A table may list its sieves largest or smallest first: both give the same
+/// grading.
 #[test]
 fn either_sieve_order_is_accepted() {
     let file = Path::new("t.toml");
@@ -142,6 +160,10 @@ fn assert_mentions(message: &str, parts: &[&str]) {
     }
 }
 
+/// Each bad table is refused at its key with the values and the rule: counts
+/// that differ, one sieve, a NaN size, passing above 100 %, sizes out of
+/// order, seed 002's misprinted No. 4 column, shares that do not sum to
+/// 100 %, a tail not closed at 0 %.
 #[test]
 fn each_bad_table_names_its_problem() {
     let sizes = [75.0, 63.0, 37.5, 19.05];

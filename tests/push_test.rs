@@ -70,6 +70,20 @@ fn mean_between(x: &[f64], y: &[f64], lo: f64, hi: f64) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
+/// The quick push at 20 mm/s. Rows start at zero displacement and advance at
+/// the set speed (to 1e-6 mm/s, rounding of a prescribed speed, from the
+/// third row: the second averages in the step before the drive took hold).
+/// The force levels off: the mean of the last 20 % is within 25 % of the mean
+/// around 70 %, a loose bound for the noisy force of a small bed that still
+/// tells a plateau from a steep rise, and the first millimetre stays below
+/// it. LRF3.5 is the trapezoid area of the written rows to 1e-9 (the same
+/// numbers: the CSV round-trips them). The end walls are gone before the push
+/// and the sleeper sits in the bed.
+///
+/// The specimen resumes bit for bit. Under force control the sleeper hardly
+/// moves below half the plateau, and LRF3.5 is within a factor of 2 of the
+/// velocity push's: a staircase load, so only the order of magnitude must
+/// agree.
 #[test]
 fn lateral_force_plateaus_lrf_matches_the_curve_and_the_specimen_resumes() {
     let (summary, out) = push("velocity", &[], None);
@@ -190,6 +204,11 @@ fn assert_names(error: &str, words: &[&str]) {
     }
 }
 
+/// Geometry that cannot be built is refused at its key with the value and the
+/// limit it breaks: a sleeper longer than the crest or wider than the bay, a
+/// crest wider than the base, sizes, density and push settings that are not
+/// positive, walls lower than the bed, a sleeper above the walls; an unknown
+/// control and a misspelt key are named.
 #[test]
 fn impossible_geometry_is_refused_with_key_and_value() {
     let e = load_error(&["rig.sleeper_length=1.5"]);
@@ -220,6 +239,9 @@ fn impossible_geometry_is_refused_with_key_and_value() {
     assert!(e.contains("sleeper_lenght"), "a misspelt key is an error: {e}");
 }
 
+/// Preparing a run refuses, naming the fill or key: a sleeper lowered into a
+/// fill, a fill past the slopes, no law between the stones and the sleeper's
+/// material, an unknown sleeper material; nothing is written.
 #[test]
 fn stones_in_the_sleeper_or_outside_the_walls_missing_laws_and_materials_are_named() {
     let text = std::fs::read_to_string(scenario_path()).unwrap();
@@ -261,6 +283,11 @@ fn box_stl(size: [f64; 3]) -> String {
     text
 }
 
+/// A sleeper from a closed box mesh in mm weighs its density times its volume
+/// and has its centre of mass where the box sleeper's is, to 1e-9 (a box
+/// mesh's volume and centroid are exact up to rounding); a mesh in the wrong
+/// units, longer than the crest, open, or long across the push is refused
+/// with the reason.
 #[test]
 fn a_mesh_sleeper_gets_the_mass_of_its_volume_and_bad_meshes_are_named() {
     let dir = scratch("push_mesh");

@@ -184,6 +184,8 @@ fn assert_mentions(message: &str, parts: &[&str]) {
     }
 }
 
+/// The three scenarios the other tests break (direct shear, repose, bulk
+/// density) load.
 #[test]
 fn the_base_scenarios_load() {
     for (text, file) in [(SHEAR, "shear.toml"), (REPOSE, "repose.toml"), (BULK, "bulk.toml")] {
@@ -191,6 +193,9 @@ fn the_base_scenarios_load() {
     }
 }
 
+/// A direct shear fill longer than the box, above the plate's start, or
+/// reaching into a lower block is refused, naming the file, the region, the
+/// limit and the axis.
 #[test]
 fn direct_shear_specimen_larger_than_the_box_is_rejected() {
     // Longer than the 0.15 m box.
@@ -208,6 +213,8 @@ fn direct_shear_specimen_larger_than_the_box_is_rejected() {
     );
 }
 
+/// A gap between the halves of half the smaller half's height or more is
+/// refused at `rig.gap` with its value.
 #[test]
 fn direct_shear_gap_of_half_the_height_or_more_is_rejected() {
     for gap in ["0.05", "0.08"] {
@@ -216,6 +223,8 @@ fn direct_shear_gap_of_half_the_height_or_more_is_rejected() {
     }
 }
 
+/// A shear displacement of the box length or more is refused at
+/// `rig.shear_displacement` with the value and the length.
 #[test]
 fn direct_shear_displacement_of_the_box_length_or_more_is_rejected() {
     for u in ["0.15", "0.2"] {
@@ -224,6 +233,8 @@ fn direct_shear_displacement_of_the_box_length_or_more_is_rejected() {
     }
 }
 
+/// A grading whose largest sieve passes only 90 % is refused at
+/// `fill[0].percent_passing`, naming the sieve and the sum it makes.
 #[test]
 fn grading_that_does_not_reach_100_percent_is_rejected() {
     let text = with(SHEAR, "percent_passing = [100.0, 50.0, 0.0]", "percent_passing = [90.0, 50.0, 0.0]");
@@ -232,6 +243,8 @@ fn grading_that_does_not_reach_100_percent_is_rejected() {
     assert_mentions(&message, &["shear.toml", "fill[0].percent_passing", "90", "20 mm", "sum to 90 %", "100 %"]);
 }
 
+/// A grading of which 5 % passes the smallest sieve is refused: the tail must
+/// close at 0 %.
 #[test]
 fn grading_that_does_not_close_at_0_percent_is_rejected() {
     let text = with(SHEAR, "percent_passing = [100.0, 50.0, 0.0]", "percent_passing = [100.0, 50.0, 5.0]");
@@ -242,6 +255,9 @@ fn grading_that_does_not_close_at_0_percent_is_rejected() {
     );
 }
 
+/// A repose fill whose corners lie outside the cylinder (0.0707 m from the
+/// axis of a 0.06 m cylinder), or above it, is refused, naming the region and
+/// the limit.
 #[test]
 fn repose_specimen_outside_the_cylinder_is_rejected() {
     // Corners 0.0707 m from the axis, outside the 0.06 m cylinder.
@@ -253,6 +269,9 @@ fn repose_specimen_outside_the_cylinder_is_rejected() {
     assert_mentions(&error_of(&text, "repose.toml"), &["repose.toml", "fill[0].region", "0.35", "0.3"]);
 }
 
+/// A floor material without a law with the stones, or one that does not
+/// exist, is refused at `rig.floor_material`, naming it and the materials
+/// there are.
 #[test]
 fn repose_structure_without_a_law_with_the_stones_is_rejected() {
     let text = with(REPOSE, "materials = [\"stone\", \"floor\"]", "materials = [\"floor\", \"floor\"]");
@@ -262,6 +281,9 @@ fn repose_structure_without_a_law_with_the_stones_is_rejected() {
     assert_mentions(&error_of(&text, "repose.toml"), &["repose.toml", "rig.floor_material", "'wood'", "steel"]);
 }
 
+/// Repose settings that cannot work (a non-finite or negative lift speed, a
+/// zero cylinder radius, a fit range that falls, 4 segments) are refused at
+/// their key with the value and what is allowed.
 #[test]
 fn repose_values_that_cannot_work_are_rejected() {
     for (old, new, key, value) in [
@@ -277,6 +299,10 @@ fn repose_values_that_cannot_work_are_rejected() {
     }
 }
 
+/// A bulk density fill outside the box, sideways or above the walls, is
+/// refused, naming the region and the limit; a wall height of 0.1 m, a NaN
+/// height and a non-finite or negative compaction stress are refused at their
+/// key with the value and what is allowed.
 #[test]
 fn bulk_density_specimen_outside_the_box_and_bad_values_are_rejected() {
     let text = with(BULK, "[0.12, 0.12, 0.36]]", "[0.12, 0.2, 0.36]]");

@@ -45,11 +45,14 @@ fn assert_mentions(message: &str, parts: &[&str]) {
     }
 }
 
+/// The scenario the other tests break loads.
 #[test]
 fn the_good_scenario_loads() {
     scenario::parse(GOOD, Path::new("good.toml"), &[]).unwrap();
 }
 
+/// A misspelt key (`raduis`) is refused, naming the file, the key and the
+/// keys expected (`radius` among them).
 #[test]
 fn unknown_key_is_named_with_its_line() {
     let text = GOOD.replace("radius = 0.01", "raduis = 0.01");
@@ -57,12 +60,16 @@ fn unknown_key_is_named_with_its_line() {
     assert_mentions(&message, &["bad.toml", "raduis", "radius"]);
 }
 
+/// A negative radius is refused at `shape[0].radius` with the value and
+/// "> 0".
 #[test]
 fn negative_radius_is_rejected_with_the_allowed_range() {
     let message = error_of(&GOOD.replace("radius = 0.01", "radius = -0.01"));
     assert_mentions(&message, &["bad.toml", "shape[0].radius", "-0.01", "> 0"]);
 }
 
+/// A restitution of 0, above 1 or negative is refused with the value and
+/// "0 < e <= 1".
 #[test]
 fn restitution_outside_zero_one_is_rejected() {
     for e in ["0", "1.5", "-0.2"] {
@@ -71,12 +78,14 @@ fn restitution_outside_zero_one_is_rejected() {
     }
 }
 
+/// A negative friction is refused with the value and ">= 0".
 #[test]
 fn negative_friction_is_rejected() {
     let message = error_of(&GOOD.replace("friction = 0.5", "friction = -0.1"));
     assert_mentions(&message, &["bad.toml", "interaction[0].friction", "-0.1", ">= 0"]);
 }
 
+/// A material pair without an interaction is refused, naming the pair.
 #[test]
 fn missing_interaction_names_the_pair() {
     let text = GOOD.replace("materials = [\"rock\", \"rock\"]", "materials = [\"rock\", \"steel\"]").replace(
@@ -87,12 +96,15 @@ fn missing_interaction_names_the_pair() {
     assert_mentions(&message, &["bad.toml", "[\"rock\", \"rock\"]"]);
 }
 
+/// A fill of an unknown material is refused, listing the known ones.
 #[test]
 fn unknown_material_in_a_fill_lists_the_known_ones() {
     let message = error_of(&GOOD.replace("material = \"rock\"", "material = \"granit\""));
     assert_mentions(&message, &["bad.toml", "fill[0].material", "granit", "rock"]);
 }
 
+/// A `--set` override with a bad value is refused as the same value in the
+/// file is; one without `=` asks for KEY=VALUE.
 #[test]
 fn override_with_a_bad_value_is_rejected_like_the_file() {
     let err = scenario::parse(GOOD, Path::new("good.toml"), &["interaction.0.friction=-1".to_string()]).unwrap_err();
@@ -101,6 +113,7 @@ fn override_with_a_bad_value_is_rejected_like_the_file() {
     assert_mentions(&err.to_string(), &["KEY=VALUE"]);
 }
 
+/// An unknown shape kind is refused, listing the kinds.
 #[test]
 fn unknown_shape_kind_lists_the_kinds() {
     let message = error_of(&GOOD.replace("kind = \"sphere\"", "kind = \"cube\""));

@@ -54,6 +54,15 @@ fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
 
+/// Two overlapping equal spheres, their line of centres off every axis:
+/// volume and principal moments match the lens closed forms to 0.5 %
+/// (TOLERANCE, what the integration is held to at the default resolution) and
+/// to the tolerance the integration reports; the centroid to 1e-4 r (true
+/// errors at the default resolution are about 1e-5,
+/// src/shape/mass_properties.rs); the first principal axis lies on the line
+/// of centres to within the moments' tolerance over their relative gap. The
+/// clump template sets the centres at -d/2 and +d/2 on x, to the centroid's
+/// 1e-4 r.
 #[test]
 fn two_overlapping_spheres_match_the_lens_formulas() {
     // Line of centres off every axis and away from the origin, so the
@@ -99,6 +108,8 @@ fn two_overlapping_spheres_match_the_lens_formulas() {
     }
 }
 
+/// The principal frame of seed 004's clump is right-handed (to 1e-12,
+/// rounding of a rotation), its moments ascending.
 #[test]
 fn principal_frame_is_right_handed_and_ascending() {
     let spheres = read_clump_file("assets/clumps/seed004_aspect15_10.txt").unwrap();
@@ -108,6 +119,8 @@ fn principal_frame_is_right_handed_and_ascending() {
     assert!(frame.moments.x <= frame.moments.y && frame.moments.y <= frame.moments.z);
 }
 
+/// A single sphere's mass properties are the closed forms exactly (no
+/// integration, tolerance 0), and so are the sphere template's.
 #[test]
 fn single_sphere_is_exact() {
     let r = 0.0237;
@@ -128,6 +141,7 @@ fn single_sphere_is_exact() {
     assert_eq!(t.spheres, vec![Sphere { centre: Vec3::ZERO, radius: r }]);
 }
 
+/// The same spheres give bitwise the same template.
 #[test]
 fn integration_is_deterministic() {
     let spheres = read_clump_file("assets/clumps/tetra10.txt").unwrap();
@@ -136,6 +150,9 @@ fn integration_is_deterministic() {
     assert_eq!(a, b);
 }
 
+/// Scaling by 2 multiplies volume by 8, inertia by 32 and lengths by 2, and
+/// scaling to a sieve size hits it; rescaling to a volume multiplies inertia
+/// by the volume ratio and keeps the spheres. To 1e-14: a rounding or two.
 #[test]
 fn scaling_and_volume_rescaling() {
     let spheres = read_clump_file("assets/clumps/rod3.txt").unwrap();
@@ -162,6 +179,10 @@ fn scaling_and_volume_rescaling() {
     assert_eq!(r.spheres, t.spheres);
 }
 
+/// Every shipped clump template loads under its name, integrated within the
+/// 0.5 % TOLERANCE, its volume at most the sum of its spheres' (to that
+/// tolerance); tetra10 is the peers' file unchanged; seed 004's clump has 10
+/// spheres, 19 overlapping pairs and L/I = 1.5 to 0.01 (its file gives 1.50).
 #[test]
 fn shipped_clump_templates_load() {
     for name in ["seed004_aspect15_10", "tetra10", "tetra4", "pair2", "rod3"] {
@@ -211,6 +232,10 @@ fn load_error(path: &Path) -> String {
     text
 }
 
+/// Bad template files are refused, naming the file, the line, the value and
+/// the rule (a line of three numbers, a word, a negative or NaN radius, no
+/// spheres, a radius in mm, a sphere apart from the rest), as are a missing
+/// file and bad inline spheres.
 #[test]
 fn template_file_errors_name_file_line_value_and_rule() {
     let cases: [(&str, &str, &[&str]); 7] = [

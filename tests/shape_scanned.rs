@@ -69,6 +69,11 @@ fn winding_number(p: Vec3, triangles: &[[Vec3; 3]]) -> f64 {
         / (4.0 * PI)
 }
 
+/// Fifteen spheres fitted to each of two stones lie inside the mesh, checked
+/// on the file's own triangles: each centre has winding number 1 (to 1e-6,
+/// rounding of a sum of solid angles), and each radius is at most the
+/// distance to the nearest triangle (plus 1e-12 m of rounding). The same
+/// input gives the same fit bit for bit.
 #[test]
 fn fitted_spheres_lie_inside_the_stone() {
     for stone in ["stone_003", "stone_013"] {
@@ -100,6 +105,12 @@ fn fitted_spheres_lie_inside_the_stone() {
     }
 }
 
+/// A scanned template of stone_003: its 15 spheres' union holds 0.55 to 0.95
+/// of the mesh volume (a wide band about seed 004's ~0.75 for 15-sphere
+/// stones: a sane share, not a measured one), weighed by the union by default
+/// and integrated within 0.5 %. Rescaled to the mesh volume, the inertia
+/// scales by the same factor (to 1e-12: rounding) and the spheres stay. Zero
+/// spheres are refused.
 #[test]
 fn scanned_template_reports_volume_ratio_and_sphericity() {
     let path = "assets/stones/stone_003.stl";
@@ -139,6 +150,11 @@ fn scanned_template_reports_volume_ratio_and_sphericity() {
     assert!(e.to_string().contains(path) && e.location == "n_spheres" && e.message.contains("at least 1"));
 }
 
+/// Each of the 27 meshes matches the manifest: volume and surface area to
+/// 1e-5, a margin over the manifest's 7 significant digits (5e-7) and the f32
+/// vertices (about 1e-7); sphericity to 0.0006, its 3 decimals' half unit
+/// (0.0005) with room for rounding; and the mesh is centred on its volume
+/// centroid to 1 um, far above the f32 vertices' nanometres.
 #[test]
 fn mesh_figures_match_the_manifest() {
     let manifest = std::fs::read_to_string("assets/stones/manifest.csv").unwrap();

@@ -38,6 +38,8 @@ fn assert_has(text: &str, parts: &[&str]) {
     }
 }
 
+/// A stone with a triangle removed is refused as open, counting its 3 border
+/// edges and asking for a closed (watertight) mesh.
 #[test]
 fn open_mesh() {
     let mut t = stone_triangles();
@@ -46,6 +48,8 @@ fn open_mesh() {
     assert_has(&text, &["open", "3 edge(s) belong to only one triangle", "closed (watertight)"]);
 }
 
+/// A triangle of zero area is refused with its index, its area and the
+/// minimum it must exceed.
 #[test]
 fn degenerate_triangle() {
     let mut t = stone_triangles();
@@ -54,6 +58,9 @@ fn degenerate_triangle() {
     assert_has(&text, &["1 degenerate triangle(s)", "triangle 42", "area 0.000e0 m^2", "must have an area above"]);
 }
 
+/// A mesh wound inside out is refused with its negative signed volume and the
+/// fix (reverse the vertex order); one flipped triangle is refused as
+/// inconsistent winding, naming the edges and the triangles.
 #[test]
 fn inverted_and_inconsistent_winding() {
     let flip = |t: &mut Triangle| {
@@ -71,6 +78,11 @@ fn inverted_and_inconsistent_winding() {
     assert_has(&text, &["inconsistent winding", "3 edge(s)", "in triangles [6, 7]", "wound the same way"]);
 }
 
+/// A stone in mm read as metres is refused for its 58.2 m extent, with
+/// ballast's size range and `units = "mm"` (the scanned constructor passes
+/// the error on); read as mm it has the metre file's volume to 1e-6 (its f32
+/// vertices were rounded again when scaled by 1000); a metre file read as mm
+/// is refused as too small.
 #[test]
 fn millimetres_read_as_metres_and_back() {
     let mm: Vec<Triangle> = stone_triangles()
@@ -93,6 +105,8 @@ fn millimetres_read_as_metres_and_back() {
     assert_has(&text, &["largest extent is 0.058 mm", "set units = \"m\""]);
 }
 
+/// Text that is not STL, an empty file, a broken ASCII STL and a missing file
+/// are each refused with the reason.
 #[test]
 fn not_an_stl_file() {
     let path = temp_path("notes.stl");
@@ -122,6 +136,9 @@ fn tetrahedron(offset: f32) -> Vec<Triangle> {
         .collect()
 }
 
+/// An ASCII STL reads (a 20 mm tetrahedron's volume to 1e-6: its vertices
+/// pass through f32), and so does a binary file whose header starts with
+/// `solid`.
 #[test]
 fn ascii_and_solid_headed_binary_files_read() {
     let mut ascii = String::from("solid tetra\n");
@@ -147,6 +164,8 @@ fn ascii_and_solid_headed_binary_files_read() {
     assert_eq!(TriangleMesh::read_stl(&path, LengthUnit::Metre).unwrap().triangles.len(), 4);
 }
 
+/// Two separate tetrahedra are refused as 2 closed surfaces, and two hinged
+/// on one edge as not a single surface (an edge shared by four triangles).
 #[test]
 fn several_pieces_and_non_manifold_edges() {
     let mut two = tetrahedron(0.0);
