@@ -200,9 +200,7 @@ fn resume(loaded: &LoadedScenario, path: &Path) -> anyhow::Result<(World, Rig, S
             world.materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
         );
     }
-    // Not invalidated: the next step's force pass uses the new laws, and an
-    // extra force pass here would advance the contact histories twice.
-    world.laws = laws;
+    world.replace_laws(laws);
     world.materials = materials;
     rig.resume_preparation(loaded, &mut world);
     // A scenario that makes the clumps breakable continues the specimen's

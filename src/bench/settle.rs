@@ -42,7 +42,7 @@ pub fn peer_world(side: Real) -> World {
         ("y1", -Vec3::Y, Vec3::new(0.0, side, 0.0)),
     ];
     for (name, normal, point) in walls {
-        world.structures.add(
+        world.add_structure(
             name,
             Motion::Fixed,
             Pose::IDENTITY,
@@ -51,7 +51,6 @@ pub fn peer_world(side: Real) -> World {
             0.0,
         );
     }
-    world.invalidate();
     world
 }
 
@@ -102,7 +101,7 @@ pub fn seed004_world(seed: u64) -> World {
         ("y1", -Vec3::Y, Vec3::new(0.0, ly, 0.0)),
     ];
     for (name, normal, point) in walls {
-        world.structures.add(
+        world.add_structure(
             name,
             Motion::Fixed,
             Pose::IDENTITY,
@@ -120,7 +119,6 @@ pub fn seed004_world(seed: u64) -> World {
         let p = Vec3::new(pitch * (i as Real + 0.5), pitch * (j as Real + 0.5), pitch * (l as Real + 0.5)) + jitter;
         world.add_stone(shape, 0, Placement::at_rest(p, Quat::IDENTITY));
     }
-    world.invalidate();
     world
 }
 

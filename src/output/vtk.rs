@@ -245,7 +245,7 @@ mod tests {
             world.add_stone(shape, 0, at);
         }
         let fixed = |world: &mut World, name: &str, pose: Pose, shape: SharedShape| {
-            world.structures.add(name, Motion::Fixed, pose, vec![(shape, Pose::IDENTITY)], 0, 0.0);
+            world.add_structure(name, Motion::Fixed, pose, vec![(shape, Pose::IDENTITY)], 0, 0.0);
         };
         fixed(&mut world, "floor", Pose::IDENTITY, SharedShape::halfspace(Vec3::Z));
         fixed(
@@ -260,7 +260,6 @@ mod tests {
         )
         .unwrap();
         fixed(&mut world, "plate", Pose::IDENTITY, triangle);
-        world.invalidate();
         world.step().unwrap();
         world
     }

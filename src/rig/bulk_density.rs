@@ -199,7 +199,7 @@ impl BulkDensity {
         let wall = built.material(&spec.wall_material).expect("checked: a material");
         let world = &mut built.world;
         let (l, w, top) = (spec.length, spec.width, spec.wall_height());
-        world.structures.add(
+        world.add_structure(
             "container",
             Motion::Fixed,
             Pose::IDENTITY,
@@ -216,8 +216,7 @@ impl BulkDensity {
             Vec3::new(0.5 * l, 0.5 * w, plate_bottom + 0.5 * thickness),
             Vec3::new(0.5 * l - inset, 0.5 * w - inset, 0.5 * thickness),
         );
-        let plate_index = world.structures.add("plate", Motion::Kinematic, Pose::IDENTITY, vec![part], wall, 0.0);
-        world.invalidate();
+        let plate_index = world.add_structure("plate", Motion::Kinematic, Pose::IDENTITY, vec![part], wall, 0.0);
         let target = 1e3 * spec.compaction_stress_kpa.unwrap_or(0.0);
         let plate = PlateServo::new(plate_index, l * w, -Vec3::Z, target, spec.servo_max_velocity);
         Ok(BulkDensity {
@@ -261,11 +260,9 @@ impl BulkDensity {
     fn lower_plate_onto_pack(&mut self, world: &mut World) {
         let s = &world.stones;
         let top = s.ball_position.iter().zip(&s.ball_radius).map(|(p, r)| p.z + r).fold(0.0, Real::max);
-        let body = world.structures.body_mut(self.plate.structure);
-        let mut pose = *body.position();
+        let mut pose = *world.structures.body(self.plate.structure).position();
         pose.translation.z = top + 1e-3 - self.plate_bottom;
-        body.set_position(pose, true);
-        world.invalidate();
+        world.set_structure_pose(self.plate.structure, pose);
         self.pressing = true;
     }
 

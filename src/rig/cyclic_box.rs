@@ -526,7 +526,7 @@ impl CyclicBox {
         let world = &mut built.world;
         let (l, w) = (spec.length, spec.width);
         let wall_top = spec.height.max(fill_top);
-        world.structures.add(
+        world.add_structure(
             "box",
             Motion::Fixed,
             Pose::IDENTITY,
@@ -545,7 +545,7 @@ impl CyclicBox {
             let y = 0.5 * w;
             let part = cuboid(Vec3::new(x, y, wait + 0.5 * sz), Vec3::new(0.5 * sx, 0.5 * sy, 0.5 * sz));
             let name = if spec.sleepers == 1 { "sleeper".to_string() } else { format!("sleeper_{i}") };
-            let k = world.structures.add(
+            let k = world.add_structure(
                 &name,
                 Motion::Dynamic,
                 Pose::IDENTITY,
@@ -556,7 +556,7 @@ impl CyclicBox {
             let body = world.structures.body_mut(k);
             body.set_enabled_translations(false, false, false, true);
             body.lock_rotations(true, true);
-            world.structures.list[k].enabled = false;
+            world.set_structure_enabled(k, false);
             sleepers.push(Sleeper { structure: k, bottom: wait, x, y, z0: 0.0 });
         }
         // The compaction plate: the box's plan less a small inset, above the
@@ -570,7 +570,7 @@ impl CyclicBox {
                 Vec3::new(0.5 * l, 0.5 * w, plate_bottom + 0.5 * thickness),
                 Vec3::new(0.5 * l - inset, 0.5 * w - inset, 0.5 * thickness),
             );
-            let k = world.structures.add(
+            let k = world.add_structure(
                 "compaction_plate",
                 Motion::Dynamic,
                 Pose::IDENTITY,
@@ -581,7 +581,7 @@ impl CyclicBox {
             let body = world.structures.body_mut(k);
             body.set_enabled_translations(false, false, false, true);
             body.lock_rotations(true, true);
-            world.structures.list[k].enabled = false;
+            world.set_structure_enabled(k, false);
             Sleeper { structure: k, bottom: plate_bottom, x: 0.5 * l, y: 0.5 * w, z0: 0.0 }
         });
         let rails = spec.rails.as_ref().map(|rails| {
@@ -590,8 +590,6 @@ impl CyclicBox {
             let above_plate = plate_bottom + 0.1 * l.min(w) + 0.1 * sz;
             Rails::add(&mut built.world, rails, &spec.sleeper_row(), &structures, material, above_plate)
         });
-        let world = &mut built.world;
-        world.invalidate();
         Ok(CyclicBox {
             spec: spec.clone(),
             phase: Phase::Settle,
@@ -685,16 +683,15 @@ impl CyclicBox {
             .filter(|(p, r)| under(p, **r))
             .map(|(p, r)| p.z + r)
             .fold(0.0, Real::max);
-        let body = world.structures.body_mut(block.structure);
-        let mut pose = *body.position();
+        let mut pose = *world.structures.body(block.structure).position();
         pose.translation.z = top + gap - block.bottom;
-        body.set_position(pose, true);
+        world.set_structure_pose(block.structure, pose);
+        let body = world.structures.body_mut(block.structure);
         body.set_linvel(Vec3::ZERO, true);
         body.set_angvel(Vec3::ZERO, true);
         body.set_enabled_translations(free, free, true, true);
         body.lock_rotations(!free, true);
-        world.structures.list[block.structure].enabled = true;
-        world.invalidate();
+        world.set_structure_enabled(block.structure, true);
     }
 
     /// Lowers the compaction plate onto the bed.
@@ -717,14 +714,13 @@ impl CyclicBox {
         let Some(plate) = &self.plate else { return };
         self.compacted_height = Some(Self::pack_top(world));
         world.structures.list[plate.structure].applied_force = Vec3::ZERO;
-        world.structures.list[plate.structure].enabled = false;
+        world.set_structure_enabled(plate.structure, false);
         let body = world.structures.body_mut(plate.structure);
         body.set_enabled_translations(false, false, false, true);
         body.set_linvel(Vec3::ZERO, true);
         let mut pose = *body.position();
         pose.translation.z = 0.0;
-        body.set_position(pose, true);
-        world.invalidate();
+        world.set_structure_pose(plate.structure, pose);
     }
 
     /// Puts each sleeper just above the highest stone under it and frees it.

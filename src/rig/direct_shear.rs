@@ -216,7 +216,7 @@ impl DirectShear {
         let upper_lo = h1 + spec.gap;
         let top = spec.plate_start_height.unwrap_or(2.0 * spec.box_height()).max(spec.box_height() * 1.01);
         // The upper walls reach the plate's start so deposited stones stay in.
-        let lower = world.structures.add(
+        let lower = world.add_structure(
             "lower_half",
             Motion::Kinematic,
             Pose::IDENTITY,
@@ -224,7 +224,7 @@ impl DirectShear {
             wall,
             0.0,
         );
-        let upper = world.structures.add(
+        let upper = world.add_structure(
             "upper_half",
             Motion::Kinematic,
             Pose::IDENTITY,
@@ -234,7 +234,7 @@ impl DirectShear {
         );
         let block = block_material.map(|m| {
             let part = cuboid(Vec3::new(0.5 * l, 0.5 * w, 0.5 * h1), Vec3::new(0.5 * l, 0.5 * w, 0.5 * h1));
-            world.structures.add("lower_block", Motion::Kinematic, Pose::IDENTITY, vec![part], m, 0.0)
+            world.add_structure("lower_block", Motion::Kinematic, Pose::IDENTITY, vec![part], m, 0.0)
         });
         // The plate: slightly smaller than the box so it never rubs the walls.
         let inset = 0.002 * l.max(w);
@@ -244,8 +244,7 @@ impl DirectShear {
             Vec3::new(0.5 * l - inset, 0.5 * w - inset, 0.5 * thickness),
         );
         let plate_index =
-            world.structures.add("top_plate", Motion::Kinematic, Pose::IDENTITY, vec![plate_part], wall, 0.0);
-        world.invalidate();
+            world.add_structure("top_plate", Motion::Kinematic, Pose::IDENTITY, vec![plate_part], wall, 0.0);
         let plate =
             PlateServo::new(plate_index, l * w, -Vec3::Z, 1e3 * spec.normal_stress_kpa, spec.servo_max_velocity);
         Ok(DirectShear {
@@ -302,11 +301,9 @@ impl DirectShear {
     fn lower_plate_onto_pack(&self, world: &mut World) {
         let s = &world.stones;
         let top = s.ball_position.iter().zip(&s.ball_radius).map(|(p, r)| p.z + r).fold(0.0, Real::max);
-        let body = world.structures.body_mut(self.plate.structure);
-        let mut pose = *body.position();
+        let mut pose = *world.structures.body(self.plate.structure).position();
         pose.translation.z = top + 1e-3 - self.plate_bottom;
-        body.set_position(pose, true);
-        world.invalidate();
+        world.set_structure_pose(self.plate.structure, pose);
     }
 
     /// Height of the plate's underside, m.

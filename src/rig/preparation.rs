@@ -24,12 +24,12 @@ impl HeldLaws {
     /// Puts the preparation laws into `world` and holds its laws back.
     pub fn hold(loaded: &LoadedScenario, world: &mut World, friction: Real, keep_rolling: bool) -> Self {
         let prep = preparation_laws(loaded, &world.materials, friction, keep_rolling);
-        HeldLaws { test: std::mem::replace(&mut world.laws, prep), friction, keep_rolling }
+        HeldLaws { test: world.replace_laws(prep), friction, keep_rolling }
     }
 
     /// The test begins: its laws go back into `world`.
     pub fn release(self, world: &mut World) {
-        world.laws = self.test;
+        world.replace_laws(self.test);
     }
 
     /// A run resumed during the preparation has just given `world` the

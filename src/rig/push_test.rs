@@ -563,7 +563,7 @@ impl PushTest {
         // off the slopes once the end walls are gone stay on it.
         let apron = 0.5 * b + h;
         let half_x = 0.5 * b + apron;
-        let base = world.structures.add(
+        let base = world.add_structure(
             "base",
             Motion::Fixed,
             Pose::IDENTITY,
@@ -581,8 +581,8 @@ impl PushTest {
             )
         };
         let bay_walls = [
-            world.structures.add("bay_wall_y0", Motion::Fixed, Pose::IDENTITY, vec![bay(-0.5 * thickness)], wall, 0.0),
-            world.structures.add(
+            world.add_structure("bay_wall_y0", Motion::Fixed, Pose::IDENTITY, vec![bay(-0.5 * thickness)], wall, 0.0),
+            world.add_structure(
                 "bay_wall_y1",
                 Motion::Fixed,
                 Pose::IDENTITY,
@@ -617,8 +617,8 @@ impl PushTest {
             parts
         };
         let end_walls = [
-            world.structures.add("end_wall_x0", Motion::Fixed, Pose::IDENTITY, end_wall(-1.0), wall, 0.0),
-            world.structures.add("end_wall_x1", Motion::Fixed, Pose::IDENTITY, end_wall(1.0), wall, 0.0),
+            world.add_structure("end_wall_x0", Motion::Fixed, Pose::IDENTITY, end_wall(-1.0), wall, 0.0),
+            world.add_structure("end_wall_x1", Motion::Fixed, Pose::IDENTITY, end_wall(1.0), wall, 0.0),
         ];
         // The sleeper: centred on (0, l/2), its underside at sleeper_base_height.
         let (sleeper, size, volume) = match mesh {
@@ -626,7 +626,7 @@ impl PushTest {
                 let size = Vec3::new(spec.sleeper_length, spec.sleeper_width, spec.sleeper_height);
                 let centre = Vec3::new(0.0, 0.5 * l, spec.sleeper_base_height + 0.5 * size.z);
                 let part = cuboid(Vec3::ZERO, 0.5 * size);
-                let index = world.structures.add(
+                let index = world.add_structure(
                     "sleeper",
                     Motion::Dynamic,
                     Pose::from_translation(centre),
@@ -644,7 +644,7 @@ impl PushTest {
                 let vertices: Vec<Vec3> = mesh.vertices.iter().map(|&v| v + shift).collect();
                 let shape = SharedShape::trimesh_with_flags(vertices, mesh.triangles.clone(), TriMeshFlags::ORIENTED)
                     .map_err(|e| InputError::new(path, "rig.sleeper_stl", format!("not a usable mesh: {e}")))?;
-                let index = world.structures.add(
+                let index = world.add_structure(
                     "sleeper",
                     Motion::Dynamic,
                     Pose::IDENTITY,
@@ -661,7 +661,6 @@ impl PushTest {
             body.set_enabled_translations(false, false, true, true);
             body.set_enabled_rotations(false, false, false, true);
         }
-        world.invalidate();
         let start_com = world.structures.body(sleeper).center_of_mass();
         let rig = PushTest {
             spec: spec.clone(),
@@ -797,9 +796,8 @@ impl PushTest {
 
     fn remove_end_walls(&mut self, world: &mut World) {
         for &w in &self.end_walls {
-            world.structures.list[w].enabled = false;
+            world.set_structure_enabled(w, false);
         }
-        world.invalidate();
         self.walls_removed_at = Some(world.time);
     }
 
@@ -816,15 +814,15 @@ impl PushTest {
         match self.phase {
             Phase::Settle => {
                 if let Some(mu) = self.spec.settle_friction {
-                    let full = self.full_laws.get_or_insert_with(|| world.laws.clone());
-                    world.laws = capped_friction(full, mu);
+                    let full = self.full_laws.get_or_insert_with(|| world.laws().clone());
+                    world.replace_laws(capped_friction(full, mu));
                 }
                 let energy = world.stones.kinetic_energy();
                 self.peak_kinetic = self.peak_kinetic.max(energy);
                 let rest = self.at_rest(world, energy) && elapsed >= 0.1 * self.spec.settle_time;
                 if rest || elapsed >= self.spec.settle_time {
                     if let Some(full) = self.full_laws.take() {
-                        world.laws = full;
+                        world.replace_laws(full);
                     }
                     self.remove_end_walls(world);
                     self.phase = Phase::RemoveWalls;

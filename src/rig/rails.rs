@@ -161,13 +161,12 @@ impl Rails {
                 let centre = Vec3::new(0.5 * row.box_length, first_y + i as Real * spec.spacing, wait + 0.5 * lz);
                 let part = cuboid(centre, Vec3::new(0.5 * lx, 0.5 * ly, 0.5 * lz));
                 let name = format!("rail_{i}");
-                let k =
-                    world.structures.add(&name, Motion::Dynamic, Pose::IDENTITY, vec![part], material, spec.density);
+                let k = world.add_structure(&name, Motion::Dynamic, Pose::IDENTITY, vec![part], material, spec.density);
                 world.structures.meet_in_rapier(k, RAIL_GROUPS, SEAT_FRICTION);
                 let body = world.structures.body_mut(k);
                 body.set_enabled_translations(false, false, false, true);
                 body.lock_rotations(true, true);
-                world.structures.list[k].enabled = false;
+                world.set_structure_enabled(k, false);
                 k
             })
             .collect();
@@ -188,17 +187,16 @@ impl Rails {
             .map(|(&k, bottom)| world.structures.body(k).position().translation.z + bottom + sleeper_height)
             .fold(Real::NEG_INFINITY, Real::max);
         for &k in &self.structures {
-            let body = world.structures.body_mut(k);
-            let mut pose = *body.position();
+            let mut pose = *world.structures.body(k).position();
             pose.translation.z = top + gap - self.bottom;
-            body.set_position(pose, true);
+            world.set_structure_pose(k, pose);
+            let body = world.structures.body_mut(k);
             body.set_linvel(Vec3::ZERO, true);
             body.set_angvel(Vec3::ZERO, true);
             body.set_enabled_translations(true, true, true, true);
             body.lock_rotations(false, true);
-            world.structures.list[k].enabled = true;
+            world.set_structure_enabled(k, true);
         }
-        world.invalidate();
     }
 
     /// Puts `total` (N, downward) on the rails, shared equally, at their centres of mass.

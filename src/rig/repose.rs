@@ -275,7 +275,7 @@ impl Repose {
         let material = |name: &str| built.material(name).expect("checked: a material");
         let (wall, floor) = (material(&spec.wall_material), material(&spec.floor_material));
         let world = &mut built.world;
-        world.structures.add(
+        world.add_structure(
             "floor",
             Motion::Fixed,
             Pose::IDENTITY,
@@ -297,8 +297,7 @@ impl Repose {
                 (shape, Pose::from_parts(centre, rotation))
             })
             .collect();
-        let cylinder = world.structures.add("cylinder", Motion::Kinematic, Pose::IDENTITY, parts, wall, 0.0);
-        world.invalidate();
+        let cylinder = world.add_structure("cylinder", Motion::Kinematic, Pose::IDENTITY, parts, wall, 0.0);
         Ok(Repose {
             spec: spec.clone(),
             phase: Phase::Settle,
@@ -350,7 +349,7 @@ impl Repose {
                 if self.lift(world) > top + self.spec.lift_clearance {
                     world.structures.set_velocity(self.cylinder, Vec3::ZERO, Vec3::ZERO);
                     // Clear of every stone: it takes no more contacts.
-                    world.structures.list[self.cylinder].enabled = false;
+                    world.set_structure_enabled(self.cylinder, false);
                     self.phase = Phase::Heap;
                     self.phase_start = world.time;
                     self.clear_time = Some(world.time);

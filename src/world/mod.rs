@@ -3,6 +3,7 @@
 
 pub mod blowup;
 pub mod bonded;
+mod edits;
 pub mod stones;
 pub mod structures;
 
@@ -39,7 +40,8 @@ pub struct World {
     pub stones: Stones,
     pub templates: Vec<ShapeTemplate>,
     pub materials: Vec<Material>,
-    pub laws: PairTable,
+    /// Read through `laws()`, replaced through `replace_laws` (src/world/edits.rs).
+    pub(crate) laws: PairTable,
     pub structures: Structures,
     pub gravity: Vec3,
     pub dt: Real,
@@ -120,8 +122,10 @@ impl World {
         body
     }
 
-    /// Call after changing stones or structures by hand (positions, enabled
-    /// flags): contacts are rebuilt and forces recomputed before the next step.
+    /// Call after changing stones by hand (positions): contacts are rebuilt
+    /// and forces recomputed before the next step. Structures and laws are
+    /// changed through the setters of src/world/edits.rs, which call it where
+    /// needed.
     pub fn invalidate(&mut self) {
         self.contacts_stale = true;
         self.forces_current = false;

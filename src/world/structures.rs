@@ -33,6 +33,7 @@ pub struct Structure {
     pub first_surface: usize,
     pub surface_count: usize,
     /// Disabled structures take no contacts (e.g. STPT end walls removed).
+    /// Set through `World::set_structure_enabled`, which records the change.
     pub enabled: bool,
     /// Load a driver applies this step (dynamic structures), N and N m.
     pub applied_force: Vec3,
