@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// File signature and format version.
-const MAGIC: &[u8; 12] = b"BALLASTCKPT\x03";
+const MAGIC: &[u8; 12] = b"BALLASTCKPT\x04";
 
 /// A checkpoint as read back.
 #[derive(Deserialize)]

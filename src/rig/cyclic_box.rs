@@ -27,7 +27,7 @@
 
 use super::PlotSpec;
 use super::parts::{box_walls, cap_downward_speed, cuboid};
-use super::preparation::HeldLaws;
+use super::preparation::{HeldLaws, Preparation};
 use super::rails::{Rails, RailsSpec, SleeperRow};
 use crate::error::{InputError, InputResult};
 use crate::load::LoadFunction;
@@ -522,7 +522,9 @@ impl CyclicBox {
         let wall = built.material(&spec.wall_material).expect("checked material");
         let sleeper_material = built.material(&spec.sleeper_material).expect("checked material");
         let fill_top = loaded.scenario.fills.iter().filter_map(|f| f.region.map(|r| r[1][2])).fold(0.0, Real::max);
-        let test_laws = spec.preparation_friction.map(|mu| HeldLaws::hold(loaded, &mut built.world, mu, true));
+        let test_laws = spec.preparation_friction.map(|friction| {
+            HeldLaws::hold(loaded, &mut built.world, Preparation::StoneFriction { friction, keep_rolling: true })
+        });
         let world = &mut built.world;
         let (l, w) = (spec.length, spec.width);
         let wall_top = spec.height.max(fill_top);

@@ -6,7 +6,7 @@
 
 use super::PlotSpec;
 use super::parts::{PlateServo, box_walls, cuboid};
-use super::preparation::HeldLaws;
+use super::preparation::{HeldLaws, Preparation};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
@@ -209,7 +209,9 @@ impl DirectShear {
         };
         let wall = material(&spec.wall_material, "wall_material")?;
         let block_material = spec.lower_block.as_deref().map(|m| material(m, "lower_block")).transpose()?;
-        let test_laws = spec.preparation_friction.map(|mu| HeldLaws::hold(loaded, &mut built.world, mu, false));
+        let test_laws = spec.preparation_friction.map(|friction| {
+            HeldLaws::hold(loaded, &mut built.world, Preparation::StoneFriction { friction, keep_rolling: false })
+        });
         let world = &mut built.world;
         let (l, w) = (spec.length, spec.width);
         let h1 = spec.lower_height;

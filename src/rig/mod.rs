@@ -79,6 +79,7 @@ impl Rig {
     pub fn resume_preparation(&mut self, loaded: &LoadedScenario, world: &mut World) {
         let held = match self {
             Rig::DirectShear(r) => r.test_laws.as_mut(),
+            Rig::PushTest(r) => r.test_laws.as_mut(),
             Rig::CyclicBox(r) => r.test_laws.as_mut(),
             _ => None,
         };

@@ -42,8 +42,8 @@
 //! the first row is the state at the push start (zero displacement).
 
 use super::PlotSpec;
+use super::preparation::{HeldLaws, Preparation};
 use crate::compare::metrics::{area, lrf35};
-use crate::contact::law::{PairLaw, PairTable};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Quat, Real, Vec3};
 use crate::output::channel::Channel;
@@ -505,8 +505,8 @@ pub struct PushTest {
     walls_removed_at: Option<Real>,
     announced: bool,
     sums: Accumulator,
-    /// The scenario's pair laws while settling at `settle_friction`.
-    full_laws: Option<PairTable>,
+    /// The scenario's laws, held back while settling at `settle_friction`.
+    pub(super) test_laws: Option<HeldLaws>,
     /// The rows written: displacement mm, lateral force kN, vertical mm.
     curve: Vec<[Real; 3]>,
 }
@@ -662,6 +662,9 @@ impl PushTest {
             body.set_enabled_rotations(false, false, false, true);
         }
         let start_com = world.structures.body(sleeper).center_of_mass();
+        let test_laws = spec
+            .settle_friction
+            .map(|friction| HeldLaws::hold(loaded, &mut built.world, Preparation::CappedFriction { friction }));
         let rig = PushTest {
             spec: spec.clone(),
             phase: Phase::Settle,
@@ -681,7 +684,7 @@ impl PushTest {
             walls_removed_at: None,
             announced: false,
             sums: Accumulator::default(),
-            full_laws: None,
+            test_laws,
             curve: Vec::new(),
         };
         rig.check_stones(loaded, &built.world)?;
@@ -744,8 +747,6 @@ impl PushTest {
     /// run from a prepared specimen (geometry and settling keys are the
     /// specimen's and stay).
     pub fn reconfigure(&mut self, spec: &PushTestSpec) {
-        // A resumed run brings the scenario's laws: settle_friction applies to them.
-        self.full_laws = None;
         if spec.control != self.spec.control {
             self.push_configured = false;
         }
@@ -813,16 +814,12 @@ impl PushTest {
         let elapsed = world.time - self.phase_start;
         match self.phase {
             Phase::Settle => {
-                if let Some(mu) = self.spec.settle_friction {
-                    let full = self.full_laws.get_or_insert_with(|| world.laws().clone());
-                    world.replace_laws(capped_friction(full, mu));
-                }
                 let energy = world.stones.kinetic_energy();
                 self.peak_kinetic = self.peak_kinetic.max(energy);
                 let rest = self.at_rest(world, energy) && elapsed >= 0.1 * self.spec.settle_time;
                 if rest || elapsed >= self.spec.settle_time {
-                    if let Some(full) = self.full_laws.take() {
-                        world.replace_laws(full);
+                    if let Some(laws) = self.test_laws.take() {
+                        laws.release(world);
                     }
                     self.remove_end_walls(world);
                     self.phase = Phase::RemoveWalls;
@@ -1041,20 +1038,6 @@ impl PushTest {
             },
         ]
     }
-}
-
-/// `laws` with every pair's sliding friction capped at `mu`.
-fn capped_friction(laws: &PairTable, mu: Real) -> PairTable {
-    let n = laws.material_count();
-    let mut out = PairTable::new(n);
-    for a in 0..n {
-        for b in a..n {
-            if let Some(law) = laws.get(a as u16, b as u16) {
-                out.set(a, b, PairLaw { friction: law.friction.min(mu), ..*law });
-            }
-        }
-    }
-    out
 }
 
 /// A cuboid collider centred at `centre` with `half` extents.
