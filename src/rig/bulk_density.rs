@@ -20,6 +20,7 @@
 
 use super::PlotSpec;
 use super::parts::{PlateServo, box_walls, cuboid};
+use super::rest;
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
@@ -291,10 +292,11 @@ impl BulkDensity {
         let energy = super::repose::translational_energy(world);
         self.peak_kinetic = self.peak_kinetic.max(energy);
         let elapsed = world.time - self.phase_start;
-        let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic.max(Real::MIN_POSITIVE);
+        let ratio = self.spec.rest_kinetic_ratio;
         match self.phase {
             Phase::Settle => {
-                if (quiet && elapsed > 0.1 * self.spec.settle_time) || elapsed >= self.spec.settle_time {
+                let settled = rest::at_rest(energy, self.peak_kinetic, ratio, elapsed, 0.1 * self.spec.settle_time);
+                if settled || elapsed >= self.spec.settle_time {
                     self.phase_start = world.time;
                     self.phase = if self.spec.compaction_stress_kpa.is_some() { Phase::Compact } else { Phase::Done };
                 }
@@ -307,6 +309,7 @@ impl BulkDensity {
                 let target = self.plate.servo.target;
                 let error = (self.plate.stress(world) - target).abs() / target;
                 self.steady_for = if error < self.spec.stress_tolerance { self.steady_for + world.dt } else { 0.0 };
+                let quiet = rest::at_rest(energy, self.peak_kinetic, ratio, elapsed, 0.0);
                 if self.steady_for > 0.02 && quiet {
                     self.target_reached = true;
                     self.phase = Phase::Done;

@@ -29,6 +29,7 @@ use super::PlotSpec;
 use super::parts::{box_walls, cap_downward_speed, cuboid};
 use super::preparation::{HeldLaws, Preparation};
 use super::rails::{Rails, RailsSpec, SleeperRow};
+use super::rest;
 use crate::error::{InputError, InputResult};
 use crate::load::LoadFunction;
 use crate::math::{Pose, Real, Vec3};
@@ -756,8 +757,11 @@ impl CyclicBox {
         }
     }
 
-    fn at_rest(&self, world: &World, energy: Real) -> bool {
-        let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic.max(Real::MIN_POSITIVE);
+    /// Stones, sleepers and rails at rest, the preload held for
+    /// `preload_time` (`elapsed`: time in the phase).
+    fn at_rest(&self, world: &World, energy: Real, elapsed: Real) -> bool {
+        let ratio = self.spec.rest_kinetic_ratio;
+        let quiet = rest::at_rest(energy, self.peak_kinetic, ratio, elapsed, self.spec.preload_time);
         let still = self
             .sleepers
             .iter()
@@ -803,7 +807,7 @@ impl CyclicBox {
         match self.phase {
             Phase::Settle => {
                 let shortest = self.spec.settle_min_time.unwrap_or(0.05 * self.spec.settle_time);
-                let settled = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic && elapsed >= shortest;
+                let settled = rest::at_rest(energy, self.peak_kinetic, self.spec.rest_kinetic_ratio, elapsed, shortest);
                 if settled || elapsed >= self.spec.settle_time {
                     self.phase_start = world.time;
                     if self.plate.is_some() {
@@ -824,10 +828,10 @@ impl CyclicBox {
                     cap_downward_speed(world, plate.structure, self.spec.compaction_max_velocity);
                 }
                 let still = world.structures.body(plate.structure).linvel().length() < self.spec.rest_velocity;
-                let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic.max(Real::MIN_POSITIVE);
+                let shortest = self.spec.preload_ramp_time + self.spec.preload_time;
+                let quiet = rest::at_rest(energy, self.peak_kinetic, self.spec.rest_kinetic_ratio, elapsed, shortest);
                 let touching = world.structures.list[plate.structure].contact_force.z > 0.0;
-                let held = elapsed >= self.spec.preload_ramp_time + self.spec.preload_time;
-                let rested = held && touching && still && quiet;
+                let rested = quiet && touching && still;
                 if rested || elapsed >= self.spec.compaction_max_time {
                     self.compaction_at_rest = Some(rested);
                     self.lift_plate(world);
@@ -858,7 +862,7 @@ impl CyclicBox {
             }
             Phase::Preload => {
                 self.push(world, self.spec.preload);
-                let rested = elapsed >= self.spec.preload_time && self.at_rest(world, energy);
+                let rested = self.at_rest(world, energy, elapsed);
                 if rested || elapsed >= self.spec.preload_max_time {
                     self.start_cycling(world, rested);
                     let load = self.spec.load.value(0.0) + if self.spec.add_preload { self.spec.preload } else { 0.0 };

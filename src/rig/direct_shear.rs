@@ -7,6 +7,7 @@
 use super::PlotSpec;
 use super::parts::{PlateServo, box_walls, cuboid};
 use super::preparation::{HeldLaws, Preparation};
+use super::rest;
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
@@ -332,11 +333,12 @@ impl DirectShear {
     pub fn drive(&mut self, world: &mut World) {
         let energy = world.stones.kinetic_energy();
         self.peak_kinetic = self.peak_kinetic.max(energy);
+        let elapsed = world.time - self.phase_start;
+        let ratio = self.spec.rest_kinetic_ratio;
         match self.phase {
             Phase::Settle => {
-                let settled = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic
-                    && world.time > 0.05 * self.spec.settle_time;
-                if settled || world.time - self.phase_start >= self.spec.settle_time {
+                let settled = rest::at_rest(energy, self.peak_kinetic, ratio, elapsed, 0.05 * self.spec.settle_time);
+                if settled || elapsed >= self.spec.settle_time {
                     self.phase = Phase::Compact;
                     self.phase_start = world.time;
                     self.lower_plate_onto_pack(world);
@@ -346,7 +348,7 @@ impl DirectShear {
                 self.plate.drive(world);
                 let error = (self.plate.stress(world) - self.plate.servo.target).abs() / self.plate.servo.target;
                 self.steady_for = if error < self.spec.stress_tolerance { self.steady_for + world.dt } else { 0.0 };
-                let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic.max(Real::MIN_POSITIVE);
+                let quiet = rest::at_rest(energy, self.peak_kinetic, ratio, elapsed, 0.0);
                 if self.steady_for > 0.02 && quiet {
                     if let Some(laws) = self.test_laws.take() {
                         laws.release(world);

@@ -12,6 +12,7 @@ pub mod preparation;
 pub mod push_test;
 pub mod rails;
 pub mod repose;
+pub mod rest;
 pub mod settle;
 
 use crate::error::InputResult;

@@ -43,6 +43,7 @@
 
 use super::PlotSpec;
 use super::preparation::{HeldLaws, Preparation};
+use super::rest;
 use crate::compare::metrics::{area, lrf35};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Quat, Real, Vec3};
@@ -802,9 +803,10 @@ impl PushTest {
         self.walls_removed_at = Some(world.time);
     }
 
-    /// True once the rest criterion has held for REST_HOLD.
-    fn at_rest(&mut self, world: &World, energy: Real) -> bool {
-        let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic
+    /// True once the stones and the sleeper have been at rest for REST_HOLD
+    /// (`elapsed`: time in the phase).
+    fn at_rest(&mut self, world: &World, energy: Real, elapsed: Real) -> bool {
+        let quiet = rest::at_rest(energy, self.peak_kinetic, self.spec.rest_kinetic_ratio, elapsed, 0.0)
             && self.sleeper_vertical_speed(world).abs() < self.spec.sleeper_rest_velocity;
         self.quiet_for = if quiet { self.quiet_for + world.dt } else { 0.0 };
         self.quiet_for >= REST_HOLD
@@ -816,8 +818,8 @@ impl PushTest {
             Phase::Settle => {
                 let energy = world.stones.kinetic_energy();
                 self.peak_kinetic = self.peak_kinetic.max(energy);
-                let rest = self.at_rest(world, energy) && elapsed >= 0.1 * self.spec.settle_time;
-                if rest || elapsed >= self.spec.settle_time {
+                let settled = self.at_rest(world, energy, elapsed) && elapsed >= 0.1 * self.spec.settle_time;
+                if settled || elapsed >= self.spec.settle_time {
                     if let Some(laws) = self.test_laws.take() {
                         laws.release(world);
                     }
@@ -829,8 +831,8 @@ impl PushTest {
             }
             Phase::RemoveWalls => {
                 let energy = world.stones.kinetic_energy();
-                let rest = self.at_rest(world, energy);
-                if (rest && elapsed >= self.spec.release_time)
+                let settled = self.at_rest(world, energy, elapsed);
+                if (settled && elapsed >= self.spec.release_time)
                     || elapsed >= self.spec.settle_time.max(self.spec.release_time)
                 {
                     self.phase = Phase::Ready;

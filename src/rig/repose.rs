@@ -27,6 +27,7 @@
 
 use super::PlotSpec;
 use super::parts::cuboid;
+use super::rest;
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Quat, Real, Vec3};
 use crate::output::channel::Channel;
@@ -335,9 +336,9 @@ impl Repose {
         match self.phase {
             Phase::Settle => {
                 self.peak_pour = self.peak_pour.max(energy);
-                let rest =
-                    energy < self.spec.rest_kinetic_ratio * self.peak_pour && elapsed > 0.1 * self.spec.settle_time;
-                if rest || elapsed >= self.spec.settle_time {
+                let ratio = self.spec.rest_kinetic_ratio;
+                let at_rest = rest::at_rest(energy, self.peak_pour, ratio, elapsed, 0.1 * self.spec.settle_time);
+                if at_rest || elapsed >= self.spec.settle_time {
                     self.phase = Phase::Lift;
                     self.phase_start = world.time;
                 }
@@ -359,9 +360,9 @@ impl Repose {
             }
             Phase::Heap => {
                 self.peak_collapse = self.peak_collapse.max(energy);
-                let rest =
-                    energy < self.spec.rest_kinetic_ratio * self.peak_collapse && elapsed > 0.1 * self.spec.heap_time;
-                if rest || elapsed >= self.spec.heap_time {
+                let ratio = self.spec.rest_kinetic_ratio;
+                let at_rest = rest::at_rest(energy, self.peak_collapse, ratio, elapsed, 0.1 * self.spec.heap_time);
+                if at_rest || elapsed >= self.spec.heap_time {
                     self.phase = Phase::Done;
                 }
             }

@@ -2,6 +2,7 @@
 //! peers report (contacts, coordination, heights, solid fraction).
 
 use super::PlotSpec;
+use super::rest;
 use crate::math::{Real, Vec3};
 use crate::output::channel::Channel;
 use crate::scenario::{BuiltWorld, LoadedScenario};
@@ -67,9 +68,9 @@ impl Settle {
         ]
     }
 
-    pub fn done(&self, _world: &World) -> bool {
+    pub fn done(&self, world: &World) -> bool {
         self.rest_kinetic_ratio.is_some_and(|ratio| {
-            self.peak_kinetic_energy > 0.0 && self.last_kinetic_energy < ratio * self.peak_kinetic_energy
+            rest::at_rest(self.last_kinetic_energy, self.peak_kinetic_energy, ratio, world.time, 0.0)
         })
     }
 
