@@ -18,9 +18,9 @@
 //! 2 d < z < top - 2 d, `solid_fraction_core`) is reported as well: it is free
 //! of the top and floor layers' loose packing.
 
-use super::PlotSpec;
 use super::parts::{PlateServo, box_walls, cuboid};
 use super::rest;
+use super::{Announced, PlotSpec};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
@@ -191,7 +191,7 @@ pub struct BulkDensity {
     peak_kinetic: Real,
     steady_for: Real,
     target_reached: bool,
-    announced: bool,
+    announced: Announced,
 }
 
 impl BulkDensity {
@@ -230,7 +230,7 @@ impl BulkDensity {
             peak_kinetic: 0.0,
             steady_for: 0.0,
             target_reached: false,
-            announced: false,
+            announced: Announced::default(),
         })
     }
 
@@ -326,9 +326,7 @@ impl BulkDensity {
 
     /// True once, when the deposited stones are at rest (before compaction).
     pub fn specimen_ready(&mut self) -> bool {
-        let ready = self.phase > Phase::Settle && !self.announced;
-        self.announced |= ready;
-        ready
+        self.announced.first_time(self.phase > Phase::Settle)
     }
 
     pub fn channels(&self) -> Vec<Channel> {

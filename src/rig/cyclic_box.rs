@@ -25,11 +25,11 @@
 //!   pulses the end of the rest, for a train passage the trough after the
 //!   axle. A cycle is `LoadFunction::cycles_at`: one period, or one axle.
 
-use super::PlotSpec;
 use super::parts::{box_walls, cap_downward_speed, cuboid};
 use super::preparation::{HeldLaws, Preparation};
 use super::rails::{Rails, RailsSpec, SleeperRow};
 use super::rest;
+use super::{Announced, PlotSpec};
 use crate::error::{InputError, InputResult};
 use crate::load::LoadFunction;
 use crate::math::{Pose, Real, Vec3};
@@ -511,7 +511,7 @@ pub struct CyclicBox {
     /// Largest settlement so far, m.
     max_settlement: Real,
     records: Vec<CycleRecord>,
-    announced: bool,
+    announced: Announced,
     /// The scenario's laws, held back while preparing with `preparation_friction`.
     pub(super) test_laws: Option<HeldLaws>,
 }
@@ -618,7 +618,7 @@ impl CyclicBox {
             cycle_peak: 0.0,
             max_settlement: 0.0,
             records: Vec::new(),
-            announced: false,
+            announced: Announced::default(),
             test_laws,
         })
     }
@@ -631,7 +631,7 @@ impl CyclicBox {
         if self.phase == Phase::Cycle && spec.preload != self.spec.preload {
             self.phase = Phase::Preload;
             self.phase_start = Real::NAN;
-            self.announced = false;
+            self.announced = Announced::default();
         }
         if unstarted || self.phase < Phase::Cycle {
             self.spec.load = spec.load.clone();
@@ -910,9 +910,7 @@ impl CyclicBox {
 
     /// True once, when the preload has been held to rest and cycling starts.
     pub fn specimen_ready(&mut self) -> bool {
-        let ready = self.phase >= Phase::Cycle && !self.announced;
-        self.announced |= ready;
-        ready
+        self.announced.first_time(self.phase >= Phase::Cycle)
     }
 
     pub fn channels(&self) -> Vec<Channel> {

@@ -4,10 +4,10 @@
 //! ballast–ballast, two layers (e.g. ballast over sub-ballast, by two fills),
 //! or ballast over a concrete or steel block filling the lower half.
 
-use super::PlotSpec;
 use super::parts::{PlateServo, box_walls, cuboid};
 use super::preparation::{HeldLaws, Preparation};
 use super::rest;
+use super::{Announced, PlotSpec};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
@@ -189,7 +189,7 @@ pub struct DirectShear {
     /// Time the stress has stayed within tolerance during compaction, s.
     steady_for: Real,
     /// Whether `specimen_ready` has been reported.
-    announced: bool,
+    announced: Announced,
     /// Shear curve so far: (displacement m, shear stress Pa, normal stress Pa, vertical m).
     curve: Vec<[Real; 4]>,
     /// The scenario's laws, held back while preparing with `preparation_friction`.
@@ -263,7 +263,7 @@ impl DirectShear {
             plate_z0: 0.0,
             half_x0: 0.0,
             steady_for: 0.0,
-            announced: false,
+            announced: Announced::default(),
             curve: Vec::new(),
             test_laws,
         })
@@ -383,9 +383,7 @@ impl DirectShear {
 
     /// True once, when the specimen is compacted and shearing starts.
     pub fn specimen_ready(&mut self) -> bool {
-        let ready = self.phase >= Phase::Shear && !self.announced;
-        self.announced |= ready;
-        ready
+        self.announced.first_time(self.phase >= Phase::Shear)
     }
 
     pub fn channels(&self) -> Vec<Channel> {

@@ -31,6 +31,20 @@ pub struct PlotSpec {
     pub y: Vec<String>,
 }
 
+/// Whether a rig has said that its specimen is ready (checkpointed, so a
+/// resumed run does not say it again).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+pub struct Announced(bool);
+
+impl Announced {
+    /// True the first time `prepared` is.
+    pub fn first_time(&mut self, prepared: bool) -> bool {
+        let first = prepared && !self.0;
+        self.0 |= prepared;
+        first
+    }
+}
+
 /// The rig of a run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub enum Rig {

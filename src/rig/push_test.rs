@@ -41,9 +41,9 @@
 //! (displacement and forces alike), so forces and displacements stay paired;
 //! the first row is the state at the push start (zero displacement).
 
-use super::PlotSpec;
 use super::preparation::{HeldLaws, Preparation};
 use super::rest;
+use super::{Announced, PlotSpec};
 use crate::compare::metrics::{area, lrf35};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Quat, Real, Vec3};
@@ -504,7 +504,7 @@ pub struct PushTest {
     /// Whether the sleeper's axes are set for the push.
     push_configured: bool,
     walls_removed_at: Option<Real>,
-    announced: bool,
+    announced: Announced,
     sums: Accumulator,
     /// The scenario's laws, held back while settling at `settle_friction`.
     pub(super) test_laws: Option<HeldLaws>,
@@ -683,7 +683,7 @@ impl PushTest {
             push_start: 0.0,
             push_configured: false,
             walls_removed_at: None,
-            announced: false,
+            announced: Announced::default(),
             sums: Accumulator::default(),
             test_laws,
             curve: Vec::new(),
@@ -886,9 +886,7 @@ impl PushTest {
     /// True once, when the bed has settled without its end walls (the
     /// runner writes specimen.bin; the push starts at the next row).
     pub fn specimen_ready(&mut self) -> bool {
-        let ready = self.phase >= Phase::Ready && !self.announced;
-        self.announced |= ready;
-        ready
+        self.announced.first_time(self.phase >= Phase::Ready)
     }
 
     pub fn channels(&self) -> Vec<Channel> {

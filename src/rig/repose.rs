@@ -25,9 +25,9 @@
 //!    The heap height is the highest ball top within R; the fitted line meets
 //!    the floor at r = -a / b (`fit_base_radius_mm`).
 
-use super::PlotSpec;
 use super::parts::cuboid;
 use super::rest;
+use super::{Announced, PlotSpec};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Quat, Real, Vec3};
 use crate::output::channel::Channel;
@@ -267,7 +267,7 @@ pub struct Repose {
     peak_collapse: Real,
     /// Time the cylinder came clear, s.
     clear_time: Option<Real>,
-    announced: bool,
+    announced: Announced,
 }
 
 impl Repose {
@@ -307,7 +307,7 @@ impl Repose {
             peak_pour: 0.0,
             peak_collapse: 0.0,
             clear_time: None,
-            announced: false,
+            announced: Announced::default(),
         })
     }
 
@@ -372,9 +372,7 @@ impl Repose {
 
     /// True once, when the column has settled and lifting begins.
     pub fn specimen_ready(&mut self) -> bool {
-        let ready = self.phase >= Phase::Lift && !self.announced;
-        self.announced |= ready;
-        ready
+        self.announced.first_time(self.phase >= Phase::Lift)
     }
 
     pub fn channels(&self) -> Vec<Channel> {
