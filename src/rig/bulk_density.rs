@@ -18,8 +18,9 @@
 //! 2 d < z < top - 2 d, `solid_fraction_core`) is reported as well: it is free
 //! of the top and floor layers' loose packing.
 
-use super::PlotSpec;
 use super::parts::{PlateServo, box_walls, cuboid};
+use super::rest;
+use super::{Announced, PlotSpec};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
@@ -190,7 +191,7 @@ pub struct BulkDensity {
     peak_kinetic: Real,
     steady_for: Real,
     target_reached: bool,
-    announced: bool,
+    announced: Announced,
 }
 
 impl BulkDensity {
@@ -199,7 +200,7 @@ impl BulkDensity {
         let wall = built.material(&spec.wall_material).expect("checked: a material");
         let world = &mut built.world;
         let (l, w, top) = (spec.length, spec.width, spec.wall_height());
-        world.structures.add(
+        world.add_structure(
             "container",
             Motion::Fixed,
             Pose::IDENTITY,
@@ -216,8 +217,7 @@ impl BulkDensity {
             Vec3::new(0.5 * l, 0.5 * w, plate_bottom + 0.5 * thickness),
             Vec3::new(0.5 * l - inset, 0.5 * w - inset, 0.5 * thickness),
         );
-        let plate_index = world.structures.add("plate", Motion::Kinematic, Pose::IDENTITY, vec![part], wall, 0.0);
-        world.invalidate();
+        let plate_index = world.add_structure("plate", Motion::Kinematic, Pose::IDENTITY, vec![part], wall, 0.0);
         let target = 1e3 * spec.compaction_stress_kpa.unwrap_or(0.0);
         let plate = PlateServo::new(plate_index, l * w, -Vec3::Z, target, spec.servo_max_velocity);
         Ok(BulkDensity {
@@ -230,7 +230,7 @@ impl BulkDensity {
             peak_kinetic: 0.0,
             steady_for: 0.0,
             target_reached: false,
-            announced: false,
+            announced: Announced::default(),
         })
     }
 
@@ -261,11 +261,9 @@ impl BulkDensity {
     fn lower_plate_onto_pack(&mut self, world: &mut World) {
         let s = &world.stones;
         let top = s.ball_position.iter().zip(&s.ball_radius).map(|(p, r)| p.z + r).fold(0.0, Real::max);
-        let body = world.structures.body_mut(self.plate.structure);
-        let mut pose = *body.position();
+        let mut pose = *world.structures.body(self.plate.structure).position();
         pose.translation.z = top + 1e-3 - self.plate_bottom;
-        body.set_position(pose, true);
-        world.invalidate();
+        world.set_structure_pose(self.plate.structure, pose);
         self.pressing = true;
     }
 
@@ -294,10 +292,11 @@ impl BulkDensity {
         let energy = super::repose::translational_energy(world);
         self.peak_kinetic = self.peak_kinetic.max(energy);
         let elapsed = world.time - self.phase_start;
-        let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic.max(Real::MIN_POSITIVE);
+        let ratio = self.spec.rest_kinetic_ratio;
         match self.phase {
             Phase::Settle => {
-                if (quiet && elapsed > 0.1 * self.spec.settle_time) || elapsed >= self.spec.settle_time {
+                let settled = rest::at_rest(energy, self.peak_kinetic, ratio, elapsed, 0.1 * self.spec.settle_time);
+                if settled || elapsed >= self.spec.settle_time {
                     self.phase_start = world.time;
                     self.phase = if self.spec.compaction_stress_kpa.is_some() { Phase::Compact } else { Phase::Done };
                 }
@@ -310,6 +309,7 @@ impl BulkDensity {
                 let target = self.plate.servo.target;
                 let error = (self.plate.stress(world) - target).abs() / target;
                 self.steady_for = if error < self.spec.stress_tolerance { self.steady_for + world.dt } else { 0.0 };
+                let quiet = rest::at_rest(energy, self.peak_kinetic, ratio, elapsed, 0.0);
                 if self.steady_for > 0.02 && quiet {
                     self.target_reached = true;
                     self.phase = Phase::Done;
@@ -326,9 +326,7 @@ impl BulkDensity {
 
     /// True once, when the deposited stones are at rest (before compaction).
     pub fn specimen_ready(&mut self) -> bool {
-        let ready = self.phase > Phase::Settle && !self.announced;
-        self.announced |= ready;
-        ready
+        self.announced.first_time(self.phase > Phase::Settle)
     }
 
     pub fn channels(&self) -> Vec<Channel> {

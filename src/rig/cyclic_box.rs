@@ -25,10 +25,11 @@
 //!   pulses the end of the rest, for a train passage the trough after the
 //!   axle. A cycle is `LoadFunction::cycles_at`: one period, or one axle.
 
-use super::PlotSpec;
 use super::parts::{box_walls, cap_downward_speed, cuboid};
-use super::preparation::HeldLaws;
+use super::preparation::{HeldLaws, Preparation};
 use super::rails::{Rails, RailsSpec, SleeperRow};
+use super::rest;
+use super::{Announced, PlotSpec};
 use crate::error::{InputError, InputResult};
 use crate::load::LoadFunction;
 use crate::math::{Pose, Real, Vec3};
@@ -510,7 +511,7 @@ pub struct CyclicBox {
     /// Largest settlement so far, m.
     max_settlement: Real,
     records: Vec<CycleRecord>,
-    announced: bool,
+    announced: Announced,
     /// The scenario's laws, held back while preparing with `preparation_friction`.
     pub(super) test_laws: Option<HeldLaws>,
 }
@@ -522,11 +523,13 @@ impl CyclicBox {
         let wall = built.material(&spec.wall_material).expect("checked material");
         let sleeper_material = built.material(&spec.sleeper_material).expect("checked material");
         let fill_top = loaded.scenario.fills.iter().filter_map(|f| f.region.map(|r| r[1][2])).fold(0.0, Real::max);
-        let test_laws = spec.preparation_friction.map(|mu| HeldLaws::hold(loaded, &mut built.world, mu, true));
+        let test_laws = spec.preparation_friction.map(|friction| {
+            HeldLaws::hold(loaded, &mut built.world, Preparation::StoneFriction { friction, keep_rolling: true })
+        });
         let world = &mut built.world;
         let (l, w) = (spec.length, spec.width);
         let wall_top = spec.height.max(fill_top);
-        world.structures.add(
+        world.add_structure(
             "box",
             Motion::Fixed,
             Pose::IDENTITY,
@@ -545,7 +548,7 @@ impl CyclicBox {
             let y = 0.5 * w;
             let part = cuboid(Vec3::new(x, y, wait + 0.5 * sz), Vec3::new(0.5 * sx, 0.5 * sy, 0.5 * sz));
             let name = if spec.sleepers == 1 { "sleeper".to_string() } else { format!("sleeper_{i}") };
-            let k = world.structures.add(
+            let k = world.add_structure(
                 &name,
                 Motion::Dynamic,
                 Pose::IDENTITY,
@@ -556,7 +559,7 @@ impl CyclicBox {
             let body = world.structures.body_mut(k);
             body.set_enabled_translations(false, false, false, true);
             body.lock_rotations(true, true);
-            world.structures.list[k].enabled = false;
+            world.set_structure_enabled(k, false);
             sleepers.push(Sleeper { structure: k, bottom: wait, x, y, z0: 0.0 });
         }
         // The compaction plate: the box's plan less a small inset, above the
@@ -570,7 +573,7 @@ impl CyclicBox {
                 Vec3::new(0.5 * l, 0.5 * w, plate_bottom + 0.5 * thickness),
                 Vec3::new(0.5 * l - inset, 0.5 * w - inset, 0.5 * thickness),
             );
-            let k = world.structures.add(
+            let k = world.add_structure(
                 "compaction_plate",
                 Motion::Dynamic,
                 Pose::IDENTITY,
@@ -581,7 +584,7 @@ impl CyclicBox {
             let body = world.structures.body_mut(k);
             body.set_enabled_translations(false, false, false, true);
             body.lock_rotations(true, true);
-            world.structures.list[k].enabled = false;
+            world.set_structure_enabled(k, false);
             Sleeper { structure: k, bottom: plate_bottom, x: 0.5 * l, y: 0.5 * w, z0: 0.0 }
         });
         let rails = spec.rails.as_ref().map(|rails| {
@@ -590,8 +593,6 @@ impl CyclicBox {
             let above_plate = plate_bottom + 0.1 * l.min(w) + 0.1 * sz;
             Rails::add(&mut built.world, rails, &spec.sleeper_row(), &structures, material, above_plate)
         });
-        let world = &mut built.world;
-        world.invalidate();
         Ok(CyclicBox {
             spec: spec.clone(),
             phase: Phase::Settle,
@@ -617,7 +618,7 @@ impl CyclicBox {
             cycle_peak: 0.0,
             max_settlement: 0.0,
             records: Vec::new(),
-            announced: false,
+            announced: Announced::default(),
             test_laws,
         })
     }
@@ -630,7 +631,7 @@ impl CyclicBox {
         if self.phase == Phase::Cycle && spec.preload != self.spec.preload {
             self.phase = Phase::Preload;
             self.phase_start = Real::NAN;
-            self.announced = false;
+            self.announced = Announced::default();
         }
         if unstarted || self.phase < Phase::Cycle {
             self.spec.load = spec.load.clone();
@@ -685,16 +686,15 @@ impl CyclicBox {
             .filter(|(p, r)| under(p, **r))
             .map(|(p, r)| p.z + r)
             .fold(0.0, Real::max);
-        let body = world.structures.body_mut(block.structure);
-        let mut pose = *body.position();
+        let mut pose = *world.structures.body(block.structure).position();
         pose.translation.z = top + gap - block.bottom;
-        body.set_position(pose, true);
+        world.set_structure_pose(block.structure, pose);
+        let body = world.structures.body_mut(block.structure);
         body.set_linvel(Vec3::ZERO, true);
         body.set_angvel(Vec3::ZERO, true);
         body.set_enabled_translations(free, free, true, true);
         body.lock_rotations(!free, true);
-        world.structures.list[block.structure].enabled = true;
-        world.invalidate();
+        world.set_structure_enabled(block.structure, true);
     }
 
     /// Lowers the compaction plate onto the bed.
@@ -717,14 +717,13 @@ impl CyclicBox {
         let Some(plate) = &self.plate else { return };
         self.compacted_height = Some(Self::pack_top(world));
         world.structures.list[plate.structure].applied_force = Vec3::ZERO;
-        world.structures.list[plate.structure].enabled = false;
+        world.set_structure_enabled(plate.structure, false);
         let body = world.structures.body_mut(plate.structure);
         body.set_enabled_translations(false, false, false, true);
         body.set_linvel(Vec3::ZERO, true);
         let mut pose = *body.position();
         pose.translation.z = 0.0;
-        body.set_position(pose, true);
-        world.invalidate();
+        world.set_structure_pose(plate.structure, pose);
     }
 
     /// Puts each sleeper just above the highest stone under it and frees it.
@@ -758,8 +757,11 @@ impl CyclicBox {
         }
     }
 
-    fn at_rest(&self, world: &World, energy: Real) -> bool {
-        let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic.max(Real::MIN_POSITIVE);
+    /// Stones, sleepers and rails at rest, the preload held for
+    /// `preload_time` (`elapsed`: time in the phase).
+    fn at_rest(&self, world: &World, energy: Real, elapsed: Real) -> bool {
+        let ratio = self.spec.rest_kinetic_ratio;
+        let quiet = rest::at_rest(energy, self.peak_kinetic, ratio, elapsed, self.spec.preload_time);
         let still = self
             .sleepers
             .iter()
@@ -805,7 +807,7 @@ impl CyclicBox {
         match self.phase {
             Phase::Settle => {
                 let shortest = self.spec.settle_min_time.unwrap_or(0.05 * self.spec.settle_time);
-                let settled = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic && elapsed >= shortest;
+                let settled = rest::at_rest(energy, self.peak_kinetic, self.spec.rest_kinetic_ratio, elapsed, shortest);
                 if settled || elapsed >= self.spec.settle_time {
                     self.phase_start = world.time;
                     if self.plate.is_some() {
@@ -826,10 +828,10 @@ impl CyclicBox {
                     cap_downward_speed(world, plate.structure, self.spec.compaction_max_velocity);
                 }
                 let still = world.structures.body(plate.structure).linvel().length() < self.spec.rest_velocity;
-                let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic.max(Real::MIN_POSITIVE);
+                let shortest = self.spec.preload_ramp_time + self.spec.preload_time;
+                let quiet = rest::at_rest(energy, self.peak_kinetic, self.spec.rest_kinetic_ratio, elapsed, shortest);
                 let touching = world.structures.list[plate.structure].contact_force.z > 0.0;
-                let held = elapsed >= self.spec.preload_ramp_time + self.spec.preload_time;
-                let rested = held && touching && still && quiet;
+                let rested = quiet && touching && still;
                 if rested || elapsed >= self.spec.compaction_max_time {
                     self.compaction_at_rest = Some(rested);
                     self.lift_plate(world);
@@ -860,7 +862,7 @@ impl CyclicBox {
             }
             Phase::Preload => {
                 self.push(world, self.spec.preload);
-                let rested = elapsed >= self.spec.preload_time && self.at_rest(world, energy);
+                let rested = self.at_rest(world, energy, elapsed);
                 if rested || elapsed >= self.spec.preload_max_time {
                     self.start_cycling(world, rested);
                     let load = self.spec.load.value(0.0) + if self.spec.add_preload { self.spec.preload } else { 0.0 };
@@ -908,9 +910,7 @@ impl CyclicBox {
 
     /// True once, when the preload has been held to rest and cycling starts.
     pub fn specimen_ready(&mut self) -> bool {
-        let ready = self.phase >= Phase::Cycle && !self.announced;
-        self.announced |= ready;
-        ready
+        self.announced.first_time(self.phase >= Phase::Cycle)
     }
 
     pub fn channels(&self) -> Vec<Channel> {

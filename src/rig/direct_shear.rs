@@ -4,9 +4,10 @@
 //! ballast–ballast, two layers (e.g. ballast over sub-ballast, by two fills),
 //! or ballast over a concrete or steel block filling the lower half.
 
-use super::PlotSpec;
 use super::parts::{PlateServo, box_walls, cuboid};
-use super::preparation::HeldLaws;
+use super::preparation::{HeldLaws, Preparation};
+use super::rest;
+use super::{Announced, PlotSpec};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
@@ -188,7 +189,7 @@ pub struct DirectShear {
     /// Time the stress has stayed within tolerance during compaction, s.
     steady_for: Real,
     /// Whether `specimen_ready` has been reported.
-    announced: bool,
+    announced: Announced,
     /// Shear curve so far: (displacement m, shear stress Pa, normal stress Pa, vertical m).
     curve: Vec<[Real; 4]>,
     /// The scenario's laws, held back while preparing with `preparation_friction`.
@@ -209,14 +210,16 @@ impl DirectShear {
         };
         let wall = material(&spec.wall_material, "wall_material")?;
         let block_material = spec.lower_block.as_deref().map(|m| material(m, "lower_block")).transpose()?;
-        let test_laws = spec.preparation_friction.map(|mu| HeldLaws::hold(loaded, &mut built.world, mu, false));
+        let test_laws = spec.preparation_friction.map(|friction| {
+            HeldLaws::hold(loaded, &mut built.world, Preparation::StoneFriction { friction, keep_rolling: false })
+        });
         let world = &mut built.world;
         let (l, w) = (spec.length, spec.width);
         let h1 = spec.lower_height;
         let upper_lo = h1 + spec.gap;
         let top = spec.plate_start_height.unwrap_or(2.0 * spec.box_height()).max(spec.box_height() * 1.01);
         // The upper walls reach the plate's start so deposited stones stay in.
-        let lower = world.structures.add(
+        let lower = world.add_structure(
             "lower_half",
             Motion::Kinematic,
             Pose::IDENTITY,
@@ -224,7 +227,7 @@ impl DirectShear {
             wall,
             0.0,
         );
-        let upper = world.structures.add(
+        let upper = world.add_structure(
             "upper_half",
             Motion::Kinematic,
             Pose::IDENTITY,
@@ -234,7 +237,7 @@ impl DirectShear {
         );
         let block = block_material.map(|m| {
             let part = cuboid(Vec3::new(0.5 * l, 0.5 * w, 0.5 * h1), Vec3::new(0.5 * l, 0.5 * w, 0.5 * h1));
-            world.structures.add("lower_block", Motion::Kinematic, Pose::IDENTITY, vec![part], m, 0.0)
+            world.add_structure("lower_block", Motion::Kinematic, Pose::IDENTITY, vec![part], m, 0.0)
         });
         // The plate: slightly smaller than the box so it never rubs the walls.
         let inset = 0.002 * l.max(w);
@@ -244,8 +247,7 @@ impl DirectShear {
             Vec3::new(0.5 * l - inset, 0.5 * w - inset, 0.5 * thickness),
         );
         let plate_index =
-            world.structures.add("top_plate", Motion::Kinematic, Pose::IDENTITY, vec![plate_part], wall, 0.0);
-        world.invalidate();
+            world.add_structure("top_plate", Motion::Kinematic, Pose::IDENTITY, vec![plate_part], wall, 0.0);
         let plate =
             PlateServo::new(plate_index, l * w, -Vec3::Z, 1e3 * spec.normal_stress_kpa, spec.servo_max_velocity);
         Ok(DirectShear {
@@ -261,7 +263,7 @@ impl DirectShear {
             plate_z0: 0.0,
             half_x0: 0.0,
             steady_for: 0.0,
-            announced: false,
+            announced: Announced::default(),
             curve: Vec::new(),
             test_laws,
         })
@@ -302,11 +304,9 @@ impl DirectShear {
     fn lower_plate_onto_pack(&self, world: &mut World) {
         let s = &world.stones;
         let top = s.ball_position.iter().zip(&s.ball_radius).map(|(p, r)| p.z + r).fold(0.0, Real::max);
-        let body = world.structures.body_mut(self.plate.structure);
-        let mut pose = *body.position();
+        let mut pose = *world.structures.body(self.plate.structure).position();
         pose.translation.z = top + 1e-3 - self.plate_bottom;
-        body.set_position(pose, true);
-        world.invalidate();
+        world.set_structure_pose(self.plate.structure, pose);
     }
 
     /// Height of the plate's underside, m.
@@ -333,11 +333,12 @@ impl DirectShear {
     pub fn drive(&mut self, world: &mut World) {
         let energy = world.stones.kinetic_energy();
         self.peak_kinetic = self.peak_kinetic.max(energy);
+        let elapsed = world.time - self.phase_start;
+        let ratio = self.spec.rest_kinetic_ratio;
         match self.phase {
             Phase::Settle => {
-                let settled = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic
-                    && world.time > 0.05 * self.spec.settle_time;
-                if settled || world.time - self.phase_start >= self.spec.settle_time {
+                let settled = rest::at_rest(energy, self.peak_kinetic, ratio, elapsed, 0.05 * self.spec.settle_time);
+                if settled || elapsed >= self.spec.settle_time {
                     self.phase = Phase::Compact;
                     self.phase_start = world.time;
                     self.lower_plate_onto_pack(world);
@@ -347,7 +348,7 @@ impl DirectShear {
                 self.plate.drive(world);
                 let error = (self.plate.stress(world) - self.plate.servo.target).abs() / self.plate.servo.target;
                 self.steady_for = if error < self.spec.stress_tolerance { self.steady_for + world.dt } else { 0.0 };
-                let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic.max(Real::MIN_POSITIVE);
+                let quiet = rest::at_rest(energy, self.peak_kinetic, ratio, elapsed, 0.0);
                 if self.steady_for > 0.02 && quiet {
                     if let Some(laws) = self.test_laws.take() {
                         laws.release(world);
@@ -382,9 +383,7 @@ impl DirectShear {
 
     /// True once, when the specimen is compacted and shearing starts.
     pub fn specimen_ready(&mut self) -> bool {
-        let ready = self.phase >= Phase::Shear && !self.announced;
-        self.announced |= ready;
-        ready
+        self.announced.first_time(self.phase >= Phase::Shear)
     }
 
     pub fn channels(&self) -> Vec<Channel> {

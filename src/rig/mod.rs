@@ -12,6 +12,7 @@ pub mod preparation;
 pub mod push_test;
 pub mod rails;
 pub mod repose;
+pub mod rest;
 pub mod settle;
 
 use crate::error::InputResult;
@@ -28,6 +29,20 @@ pub struct PlotSpec {
     pub title: String,
     pub x: String,
     pub y: Vec<String>,
+}
+
+/// Whether a rig has said that its specimen is ready (checkpointed, so a
+/// resumed run does not say it again).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+pub struct Announced(bool);
+
+impl Announced {
+    /// True the first time `prepared` is.
+    pub fn first_time(&mut self, prepared: bool) -> bool {
+        let first = prepared && !self.0;
+        self.0 |= prepared;
+        first
+    }
 }
 
 /// The rig of a run.
@@ -79,6 +94,7 @@ impl Rig {
     pub fn resume_preparation(&mut self, loaded: &LoadedScenario, world: &mut World) {
         let held = match self {
             Rig::DirectShear(r) => r.test_laws.as_mut(),
+            Rig::PushTest(r) => r.test_laws.as_mut(),
             Rig::CyclicBox(r) => r.test_laws.as_mut(),
             _ => None,
         };

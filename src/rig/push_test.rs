@@ -41,9 +41,10 @@
 //! (displacement and forces alike), so forces and displacements stay paired;
 //! the first row is the state at the push start (zero displacement).
 
-use super::PlotSpec;
+use super::preparation::{HeldLaws, Preparation};
+use super::rest;
+use super::{Announced, PlotSpec};
 use crate::compare::metrics::{area, lrf35};
-use crate::contact::law::{PairLaw, PairTable};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Quat, Real, Vec3};
 use crate::output::channel::Channel;
@@ -503,10 +504,10 @@ pub struct PushTest {
     /// Whether the sleeper's axes are set for the push.
     push_configured: bool,
     walls_removed_at: Option<Real>,
-    announced: bool,
+    announced: Announced,
     sums: Accumulator,
-    /// The scenario's pair laws while settling at `settle_friction`.
-    full_laws: Option<PairTable>,
+    /// The scenario's laws, held back while settling at `settle_friction`.
+    pub(super) test_laws: Option<HeldLaws>,
     /// The rows written: displacement mm, lateral force kN, vertical mm.
     curve: Vec<[Real; 3]>,
 }
@@ -563,7 +564,7 @@ impl PushTest {
         // off the slopes once the end walls are gone stay on it.
         let apron = 0.5 * b + h;
         let half_x = 0.5 * b + apron;
-        let base = world.structures.add(
+        let base = world.add_structure(
             "base",
             Motion::Fixed,
             Pose::IDENTITY,
@@ -581,8 +582,8 @@ impl PushTest {
             )
         };
         let bay_walls = [
-            world.structures.add("bay_wall_y0", Motion::Fixed, Pose::IDENTITY, vec![bay(-0.5 * thickness)], wall, 0.0),
-            world.structures.add(
+            world.add_structure("bay_wall_y0", Motion::Fixed, Pose::IDENTITY, vec![bay(-0.5 * thickness)], wall, 0.0),
+            world.add_structure(
                 "bay_wall_y1",
                 Motion::Fixed,
                 Pose::IDENTITY,
@@ -617,8 +618,8 @@ impl PushTest {
             parts
         };
         let end_walls = [
-            world.structures.add("end_wall_x0", Motion::Fixed, Pose::IDENTITY, end_wall(-1.0), wall, 0.0),
-            world.structures.add("end_wall_x1", Motion::Fixed, Pose::IDENTITY, end_wall(1.0), wall, 0.0),
+            world.add_structure("end_wall_x0", Motion::Fixed, Pose::IDENTITY, end_wall(-1.0), wall, 0.0),
+            world.add_structure("end_wall_x1", Motion::Fixed, Pose::IDENTITY, end_wall(1.0), wall, 0.0),
         ];
         // The sleeper: centred on (0, l/2), its underside at sleeper_base_height.
         let (sleeper, size, volume) = match mesh {
@@ -626,7 +627,7 @@ impl PushTest {
                 let size = Vec3::new(spec.sleeper_length, spec.sleeper_width, spec.sleeper_height);
                 let centre = Vec3::new(0.0, 0.5 * l, spec.sleeper_base_height + 0.5 * size.z);
                 let part = cuboid(Vec3::ZERO, 0.5 * size);
-                let index = world.structures.add(
+                let index = world.add_structure(
                     "sleeper",
                     Motion::Dynamic,
                     Pose::from_translation(centre),
@@ -644,7 +645,7 @@ impl PushTest {
                 let vertices: Vec<Vec3> = mesh.vertices.iter().map(|&v| v + shift).collect();
                 let shape = SharedShape::trimesh_with_flags(vertices, mesh.triangles.clone(), TriMeshFlags::ORIENTED)
                     .map_err(|e| InputError::new(path, "rig.sleeper_stl", format!("not a usable mesh: {e}")))?;
-                let index = world.structures.add(
+                let index = world.add_structure(
                     "sleeper",
                     Motion::Dynamic,
                     Pose::IDENTITY,
@@ -661,8 +662,10 @@ impl PushTest {
             body.set_enabled_translations(false, false, true, true);
             body.set_enabled_rotations(false, false, false, true);
         }
-        world.invalidate();
         let start_com = world.structures.body(sleeper).center_of_mass();
+        let test_laws = spec
+            .settle_friction
+            .map(|friction| HeldLaws::hold(loaded, &mut built.world, Preparation::CappedFriction { friction }));
         let rig = PushTest {
             spec: spec.clone(),
             phase: Phase::Settle,
@@ -680,9 +683,9 @@ impl PushTest {
             push_start: 0.0,
             push_configured: false,
             walls_removed_at: None,
-            announced: false,
+            announced: Announced::default(),
             sums: Accumulator::default(),
-            full_laws: None,
+            test_laws,
             curve: Vec::new(),
         };
         rig.check_stones(loaded, &built.world)?;
@@ -745,8 +748,6 @@ impl PushTest {
     /// run from a prepared specimen (geometry and settling keys are the
     /// specimen's and stay).
     pub fn reconfigure(&mut self, spec: &PushTestSpec) {
-        // A resumed run brings the scenario's laws: settle_friction applies to them.
-        self.full_laws = None;
         if spec.control != self.spec.control {
             self.push_configured = false;
         }
@@ -797,15 +798,15 @@ impl PushTest {
 
     fn remove_end_walls(&mut self, world: &mut World) {
         for &w in &self.end_walls {
-            world.structures.list[w].enabled = false;
+            world.set_structure_enabled(w, false);
         }
-        world.invalidate();
         self.walls_removed_at = Some(world.time);
     }
 
-    /// True once the rest criterion has held for REST_HOLD.
-    fn at_rest(&mut self, world: &World, energy: Real) -> bool {
-        let quiet = energy < self.spec.rest_kinetic_ratio * self.peak_kinetic
+    /// True once the stones and the sleeper have been at rest for REST_HOLD
+    /// (`elapsed`: time in the phase).
+    fn at_rest(&mut self, world: &World, energy: Real, elapsed: Real) -> bool {
+        let quiet = rest::at_rest(energy, self.peak_kinetic, self.spec.rest_kinetic_ratio, elapsed, 0.0)
             && self.sleeper_vertical_speed(world).abs() < self.spec.sleeper_rest_velocity;
         self.quiet_for = if quiet { self.quiet_for + world.dt } else { 0.0 };
         self.quiet_for >= REST_HOLD
@@ -815,16 +816,12 @@ impl PushTest {
         let elapsed = world.time - self.phase_start;
         match self.phase {
             Phase::Settle => {
-                if let Some(mu) = self.spec.settle_friction {
-                    let full = self.full_laws.get_or_insert_with(|| world.laws.clone());
-                    world.laws = capped_friction(full, mu);
-                }
                 let energy = world.stones.kinetic_energy();
                 self.peak_kinetic = self.peak_kinetic.max(energy);
-                let rest = self.at_rest(world, energy) && elapsed >= 0.1 * self.spec.settle_time;
-                if rest || elapsed >= self.spec.settle_time {
-                    if let Some(full) = self.full_laws.take() {
-                        world.laws = full;
+                let settled = self.at_rest(world, energy, elapsed) && elapsed >= 0.1 * self.spec.settle_time;
+                if settled || elapsed >= self.spec.settle_time {
+                    if let Some(laws) = self.test_laws.take() {
+                        laws.release(world);
                     }
                     self.remove_end_walls(world);
                     self.phase = Phase::RemoveWalls;
@@ -834,8 +831,8 @@ impl PushTest {
             }
             Phase::RemoveWalls => {
                 let energy = world.stones.kinetic_energy();
-                let rest = self.at_rest(world, energy);
-                if (rest && elapsed >= self.spec.release_time)
+                let settled = self.at_rest(world, energy, elapsed);
+                if (settled && elapsed >= self.spec.release_time)
                     || elapsed >= self.spec.settle_time.max(self.spec.release_time)
                 {
                     self.phase = Phase::Ready;
@@ -889,9 +886,7 @@ impl PushTest {
     /// True once, when the bed has settled without its end walls (the
     /// runner writes specimen.bin; the push starts at the next row).
     pub fn specimen_ready(&mut self) -> bool {
-        let ready = self.phase >= Phase::Ready && !self.announced;
-        self.announced |= ready;
-        ready
+        self.announced.first_time(self.phase >= Phase::Ready)
     }
 
     pub fn channels(&self) -> Vec<Channel> {
@@ -1043,20 +1038,6 @@ impl PushTest {
             },
         ]
     }
-}
-
-/// `laws` with every pair's sliding friction capped at `mu`.
-fn capped_friction(laws: &PairTable, mu: Real) -> PairTable {
-    let n = laws.material_count();
-    let mut out = PairTable::new(n);
-    for a in 0..n {
-        for b in a..n {
-            if let Some(law) = laws.get(a as u16, b as u16) {
-                out.set(a, b, PairLaw { friction: law.friction.min(mu), ..*law });
-            }
-        }
-    }
-    out
 }
 
 /// A cuboid collider centred at `centre` with `half` extents.

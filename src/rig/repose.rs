@@ -25,8 +25,9 @@
 //!    The heap height is the highest ball top within R; the fitted line meets
 //!    the floor at r = -a / b (`fit_base_radius_mm`).
 
-use super::PlotSpec;
 use super::parts::cuboid;
+use super::rest;
+use super::{Announced, PlotSpec};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Quat, Real, Vec3};
 use crate::output::channel::Channel;
@@ -266,7 +267,7 @@ pub struct Repose {
     peak_collapse: Real,
     /// Time the cylinder came clear, s.
     clear_time: Option<Real>,
-    announced: bool,
+    announced: Announced,
 }
 
 impl Repose {
@@ -275,7 +276,7 @@ impl Repose {
         let material = |name: &str| built.material(name).expect("checked: a material");
         let (wall, floor) = (material(&spec.wall_material), material(&spec.floor_material));
         let world = &mut built.world;
-        world.structures.add(
+        world.add_structure(
             "floor",
             Motion::Fixed,
             Pose::IDENTITY,
@@ -297,8 +298,7 @@ impl Repose {
                 (shape, Pose::from_parts(centre, rotation))
             })
             .collect();
-        let cylinder = world.structures.add("cylinder", Motion::Kinematic, Pose::IDENTITY, parts, wall, 0.0);
-        world.invalidate();
+        let cylinder = world.add_structure("cylinder", Motion::Kinematic, Pose::IDENTITY, parts, wall, 0.0);
         Ok(Repose {
             spec: spec.clone(),
             phase: Phase::Settle,
@@ -307,7 +307,7 @@ impl Repose {
             peak_pour: 0.0,
             peak_collapse: 0.0,
             clear_time: None,
-            announced: false,
+            announced: Announced::default(),
         })
     }
 
@@ -336,9 +336,9 @@ impl Repose {
         match self.phase {
             Phase::Settle => {
                 self.peak_pour = self.peak_pour.max(energy);
-                let rest =
-                    energy < self.spec.rest_kinetic_ratio * self.peak_pour && elapsed > 0.1 * self.spec.settle_time;
-                if rest || elapsed >= self.spec.settle_time {
+                let ratio = self.spec.rest_kinetic_ratio;
+                let at_rest = rest::at_rest(energy, self.peak_pour, ratio, elapsed, 0.1 * self.spec.settle_time);
+                if at_rest || elapsed >= self.spec.settle_time {
                     self.phase = Phase::Lift;
                     self.phase_start = world.time;
                 }
@@ -350,7 +350,7 @@ impl Repose {
                 if self.lift(world) > top + self.spec.lift_clearance {
                     world.structures.set_velocity(self.cylinder, Vec3::ZERO, Vec3::ZERO);
                     // Clear of every stone: it takes no more contacts.
-                    world.structures.list[self.cylinder].enabled = false;
+                    world.set_structure_enabled(self.cylinder, false);
                     self.phase = Phase::Heap;
                     self.phase_start = world.time;
                     self.clear_time = Some(world.time);
@@ -360,9 +360,9 @@ impl Repose {
             }
             Phase::Heap => {
                 self.peak_collapse = self.peak_collapse.max(energy);
-                let rest =
-                    energy < self.spec.rest_kinetic_ratio * self.peak_collapse && elapsed > 0.1 * self.spec.heap_time;
-                if rest || elapsed >= self.spec.heap_time {
+                let ratio = self.spec.rest_kinetic_ratio;
+                let at_rest = rest::at_rest(energy, self.peak_collapse, ratio, elapsed, 0.1 * self.spec.heap_time);
+                if at_rest || elapsed >= self.spec.heap_time {
                     self.phase = Phase::Done;
                 }
             }
@@ -372,9 +372,7 @@ impl Repose {
 
     /// True once, when the column has settled and lifting begins.
     pub fn specimen_ready(&mut self) -> bool {
-        let ready = self.phase >= Phase::Lift && !self.announced;
-        self.announced |= ready;
-        ready
+        self.announced.first_time(self.phase >= Phase::Lift)
     }
 
     pub fn channels(&self) -> Vec<Channel> {
