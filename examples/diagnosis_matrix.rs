@@ -16,7 +16,8 @@
 //! upper bound), and above the limit the share detected (ranked first and
 //! supported), the share ranked first, the share of detected cases whose
 //! interval holds the truth and whose misfit with the effect on falls
-//! within the floor; below the limit, the share of "cannot tell"; and a
+//! within the floor; below the limit, the share of "cannot tell" (and how
+//! many found the hidden effect anyway, or said "agrees"); and a
 //! table of every case. Options: `--rigs direct_shear,push_test,cyclic_box,direct_shear_multi`,
 //! `--nulls N` (20), `--seeds N` (hidden cases per effect and strength, 2),
 //! `--lab-seed S` (first lab seed, 5000), `--out DIR`, `--quick` (a handful).
@@ -459,11 +460,16 @@ fn rates(rig: &str, outcomes: &[Outcome], seconds: f64) -> String {
     let holds = detected.iter().filter(|o| o.interval_holds == Some(true)).count();
     let floor = detected.iter().filter(|o| o.within_floor).count();
     let cannot = below.iter().filter(|o| o.kind == Kind::CannotTell).count();
+    // Below the limit a detection is not promised, but it is no error when it
+    // names the hidden effect; "agrees" would be one.
+    let found_below = below.iter().filter(|o| o.supported.contains(&name(o)) && o.first == name(o)).count();
+    let agrees_below = below.iter().filter(|o| o.kind == Kind::Agrees).count();
     let agrees_nulls = nulls.iter().filter(|o| o.kind == Kind::Agrees).count();
     format!(
         "{rig}: false positives {fp}/{} nulls ({:.1} %, 95 % upper bound {:.1} %; agrees {agrees_nulls}, cannot tell {}); \
          at/above the limit: detected {}/{} ({:.0} %), ranked first {first}/{}, interval holds the truth {holds}/{} detected, \
-         within the floor after applying {floor}/{}; below the limit: cannot tell {cannot}/{}; wall {seconds:.0} s",
+         within the floor after applying {floor}/{}; below the limit: cannot tell {cannot}/{}, the hidden effect found \
+         anyway {found_below}, agrees {agrees_below}; wall {seconds:.0} s",
         nulls.len(),
         100.0 * fp as f64 / nulls.len().max(1) as f64,
         100.0 * upper_bound(fp, nulls.len()),

@@ -13,8 +13,9 @@
 //! winner's own specimens measure afterwards (see `mod`).
 
 use super::features::{Layout, Sampled, SampledBlock, mean_sampled};
+use super::linalg::Matrix;
 use super::noise::MeasurementNoise;
-use super::statistic::{CaseStat, Family, LabVariance, ModelFeatures, Precisions, Reference, evaluate};
+use super::statistic::{CaseStat, EffectFeatures, Family, LabVariance, ModelFeatures, Precisions, Reference, evaluate};
 use crate::math::Real;
 use rand::SeedableRng;
 use rand_distr::Distribution;
@@ -403,7 +404,9 @@ pub struct Power {
 /// its range: each null lab shifted by what the effect does at that
 /// strength (on the baseline's specimen; for an effect taken as it is,
 /// against another specimen, so the shift carries a specimen's scatter as a
-/// real one would). Returns the case statistics and the true axis point.
+/// real one would). With `shift` at [`Shift::LowerBound`], by the least the
+/// trials say it does (see [`lower_bound`]). Returns the case statistics and
+/// the true axis point.
 fn simulated(
     model: &ModelFeatures,
     layout: &Layout,
@@ -412,6 +415,7 @@ fn simulated(
     effect: usize,
     fraction: Real,
     draws: usize,
+    size: Shift,
 ) -> (Vec<CaseStat>, Real) {
     let e = &model.effects[effect];
     let x = e.axis.to(e.axis.at_fraction(fraction));
@@ -430,12 +434,20 @@ fn simulated(
                 }
                 _ => e.shift_at(x, &reference),
             };
+            let end = e.side_end(x);
+            let reach = if end != e.axis.origin() { (x - e.axis.origin()) / (end - e.axis.origin()) } else { 0.0 };
+            let shift = match (size, e.family) {
+                (Shift::LowerBound, Family::Corrected { .. } | Family::Smoothed { .. }) => {
+                    let scatter = reference.specimen_cov.diag();
+                    let error = prediction_error_share(e, reference.n, &scatter, reach);
+                    lower_bound(&shift, &reference.specimen_cov.scaled(lab.specimen_factor), error)
+                }
+                _ => shift,
+            };
             // The true effect differs from what the trials predict as a
             // real one would: by the family's prediction error.
             let stray =
                 reference.specimen_cov.scaled(lab.specimen_factor * e.family.prediction_error(reference.n as Real));
-            let end = e.side_end(x);
-            let reach = if end != e.axis.origin() { (x - e.axis.origin()) / (end - e.axis.origin()) } else { 0.0 };
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5000 + g as u64);
             (0..draws)
                 .filter_map(|_| {
@@ -463,6 +475,48 @@ fn simulated(
     (cases, x)
 }
 
+/// Which shift a simulated case gets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Shift {
+    /// The trials' prediction (interval tolerances: the truth must be where
+    /// the case was put).
+    AsPredicted,
+    /// The least the trials' prediction allows (detection limits).
+    LowerBound,
+}
+
+/// The predicted shift `shift`, shortened by one standard error of its
+/// size: the trials predict what the effect does only to within their own
+/// error, and a limit computed at the predicted size claims power that a
+/// smaller true effect does not give. Measured (stop 20's benchmark): at
+/// limits computed at the predicted size the hidden effects were detected
+/// in 2 of 4 push tests and 4 of 8 cyclic boxes where 90 % was claimed; on
+/// the cyclic box, wall friction's trials (each a specimen of its own,
+/// prediction error 1.3 specimens' variance) predicted a shift its labs did
+/// not show. The size is the shift's Mahalanobis length over the specimens'
+/// scatter `cov`; `error`, the prediction's error variance as a share of a
+/// specimen's ([`prediction_error_share`]).
+fn lower_bound(shift: &[Real], cov: &Matrix, error: Real) -> Vec<Real> {
+    let size = cov.inverse_spd().quadratic(shift).sqrt();
+    let keep = if size > 0.0 { (1.0 - error.sqrt() / size).max(0.0) } else { 0.0 };
+    shift.iter().map(|v| v * keep).collect()
+}
+
+/// How far effect `e`'s predicted shift at `reach` (of its side's end) may
+/// stray from the true mean shift, as a share of a specimen's variance: the
+/// family's error (a what-if run's drift, a fitted line's scatter and
+/// misfit) plus how the shift varies between specimens (its interaction,
+/// measured at the end and grown as the reach squared).
+fn prediction_error_share(e: &EffectFeatures, specimens: usize, scatter: &[Real], reach: Real) -> Real {
+    let interaction = if e.interaction.is_empty() {
+        0.0
+    } else {
+        e.interaction.iter().zip(scatter).map(|(v, s)| v / s.max(Real::MIN_POSITIVE)).sum::<Real>()
+            / e.interaction.len() as Real
+    };
+    e.family.prediction_error(specimens as Real) + interaction * reach * reach
+}
+
 /// The power of effect `effect` at signed fraction `fraction` of its range.
 pub fn power(
     model: &ModelFeatures,
@@ -473,7 +527,7 @@ pub fn power(
     effect: usize,
     fraction: Real,
 ) -> Power {
-    let (cases, _) = simulated(model, layout, noise, lab, effect, fraction, POWER_DRAWS);
+    let (cases, _) = simulated(model, layout, noise, lab, effect, fraction, POWER_DRAWS, Shift::LowerBound);
     let n = cases.len().max(1) as Real;
     let first = cases.iter().filter(|c| c.first() == Some(effect)).count();
     let detected = cases.iter().filter(|c| c.detected(&calibration.thresholds) == Some(effect)).count();
@@ -527,7 +581,7 @@ pub fn interval_tolerance(
     let mut excess: Vec<Real> = Vec::new();
     for side in sides {
         for f in [0.5 * side, side] {
-            let (cases, x) = simulated(model, layout, noise, lab, effect, f, POWER_DRAWS);
+            let (cases, x) = simulated(model, layout, noise, lab, effect, f, POWER_DRAWS, Shift::AsPredicted);
             for c in cases.iter().filter(|c| c.effects[effect].support > calibration.thresholds[effect]) {
                 let s = &c.effects[effect];
                 excess.push(s.chi2_at(x) - s.chi2_min);
@@ -588,6 +642,18 @@ mod tests {
         assert!(c.thresholds[0] > 2.4 && c.thresholds[0] > tail_quantile(&draws, 0.99), "{:?}", c.thresholds);
         assert!(c.p_value(0, 1.001 * c.thresholds[0]) < 0.01);
         assert_eq!(c.null_cases, 192);
+    }
+
+    /// A shift 4 standard deviations long (two features of unit scatter,
+    /// uncorrelated) with a prediction error of one specimen's variance
+    /// keeps 3/4 of its length; one shorter than its error vanishes.
+    #[test]
+    fn a_lower_bound_shortens_a_shift_by_its_error() {
+        let cov = Matrix::diagonal(&[1.0, 1.0]);
+        let shift = [4.0 * 0.6, 4.0 * 0.8];
+        let kept = lower_bound(&shift, &cov, 1.0);
+        assert!((kept[0] - 3.0 * 0.6).abs() < 1e-12 && (kept[1] - 3.0 * 0.8).abs() < 1e-12, "{kept:?}");
+        assert_eq!(lower_bound(&[0.5, 0.0], &cov, 1.0), vec![0.0, 0.0]);
     }
 
     #[test]

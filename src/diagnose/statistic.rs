@@ -217,6 +217,7 @@ impl ModelFeatures {
         let shrinkage = Shrinkage::chosen_for(&refs);
         let cov = shrinkage.covariance(&refs);
         let precision = cov.inverse_spd();
+        let mean = mean_of(&refs);
         let drift_of = |probe: &super::evaluate::Evaluation| -> Option<Real> {
             let p = features(probe)?;
             let d: Vec<Real> = p.iter().zip(&current).map(|(a, b)| a - b).collect();
@@ -292,7 +293,8 @@ impl ModelFeatures {
                         .iter()
                         .map(|w| w.iter().zip(&counts).map(|(v, c)| v * v / *c as Real).sum::<Real>())
                         .fold(0.0, Real::max);
-                    family = Family::Smoothed { factor: 1.0 / n + spread };
+                    let misfit = line_misfit(&nodes, &counts, e.axis.origin(), &mean, spec_features.len(), &precision);
+                    family = Family::Smoothed { factor: 1.0 / n + spread + misfit };
                 }
                 // A smoothed effect's specimens already carry how its shift
                 // varies from one to the next.
@@ -340,6 +342,51 @@ fn interaction_of(
         count += 1;
     }
     sums.iter().map(|v| v / (2.0 * count.max(1) as Real)).collect()
+}
+
+/// How far a smoothed effect's trials depart from its fitted lines beyond
+/// their specimens' scatter, as a share of a specimen's variance (the worse
+/// side): a line predicts a response that bends between its nodes only as
+/// well as this, so it adds to the prediction's error. Per side, with K
+/// nodes of c_k specimens each, their departures from the specimens' mean
+/// (of n) and residuals r_k about the line fitted to them,
+/// sum_k c_k r_k' P r_k / p would be K - 1 + sum_k c_k / n for a straight
+/// response; the excess, spread over the side's specimens, is the share. A
+/// side of one node has no residual to tell by and counts nothing.
+fn line_misfit(
+    nodes: &[(Real, Vec<Real>)],
+    counts: &[usize],
+    origin: Real,
+    mean: &[Real],
+    specimens: usize,
+    precision: &Matrix,
+) -> Real {
+    let p = mean.len() as Real;
+    [-1.0, 1.0]
+        .into_iter()
+        .map(|side: Real| {
+            let on: Vec<usize> = (0..nodes.len()).filter(|&k| (nodes[k].0 - origin) * side > 0.0).collect();
+            if on.len() < 2 {
+                return 0.0;
+            }
+            let u = |k: usize| nodes[k].0 - origin;
+            let c = |k: usize| counts[k] as Real;
+            let sum_sq: Real = on.iter().map(|&k| c(k) * u(k) * u(k)).sum();
+            let slope: Vec<Real> = (0..mean.len())
+                .map(|i| on.iter().map(|&k| c(k) * u(k) * (nodes[k].1[i] - mean[i])).sum::<Real>() / sum_sq)
+                .collect();
+            let q: Real = on
+                .iter()
+                .map(|&k| {
+                    let r: Vec<Real> = (0..mean.len()).map(|i| nodes[k].1[i] - mean[i] - slope[i] * u(k)).collect();
+                    c(k) * precision.quadratic(&r) / p
+                })
+                .sum();
+            let trial_specimens: Real = on.iter().map(|&k| c(k)).sum();
+            let expected = on.len() as Real - 1.0 + trial_specimens / specimens as Real;
+            ((q - expected) / trial_specimens).max(0.0)
+        })
+        .fold(0.0, Real::max)
 }
 
 /// For each profile point, the weights of the nodes in a least-squares
@@ -613,4 +660,34 @@ pub fn evaluate(model: &ModelFeatures, reference: &Reference, precisions: &Preci
         })
         .collect();
     CaseStat { baseline_chi2, effects }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One feature of unit scatter, three nodes a side at u = 1, 2, 3 with
+    /// one specimen each, about a mean of n = 1e9 specimens (so the mean's
+    /// own error vanishes). On a line they leave no residual, so no misfit.
+    /// Bent as y = c u^2 on the right, the line through the origin,
+    /// y = 36 c / 14 u, leaves residuals whose squares sum to 5.4286 c^2
+    /// (by hand): at c = 1/2, 1.357, short of the K - 1 = 2 that scatter
+    /// alone gives, so none; at c = 1, (5.4286 - 2) / 3 = 1.143 specimen
+    /// variances.
+    #[test]
+    fn a_line_misfit_counts_only_the_bend_beyond_the_scatter() {
+        let precision = Matrix::diagonal(&[1.0]);
+        let nodes = |c: Real, bent: bool| -> Vec<(Real, Vec<Real>)> {
+            [-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0]
+                .iter()
+                .map(|&u: &Real| (u, vec![if u > 0.0 && bent { c * u * u } else { c * u.abs() }]))
+                .collect()
+        };
+        let counts = vec![1; 7];
+        let misfit = |n: &[(Real, Vec<Real>)]| line_misfit(n, &counts, 0.0, &[0.0], 1_000_000_000, &precision);
+        assert_eq!(misfit(&nodes(2.0, false)), 0.0);
+        assert_eq!(misfit(&nodes(0.5, true)), 0.0);
+        let bent = misfit(&nodes(1.0, true));
+        assert!((bent - (38.0 / 7.0 - 2.0) / 3.0).abs() < 1e-6, "{bent}");
+    }
 }
