@@ -236,7 +236,7 @@ fn resumes_bit_for_bit_from_a_checkpoint_during_the_preparation() {
     let options = RunOptions { out: out.clone(), threads: 1, checkpoint_at_step: Some(step), ..Default::default() };
     let straight = run_rig(&loaded, &options).unwrap();
     let checkpoint = out.join(format!("checkpoint_{step}.bin"));
-    let resumed = run(
+    let resumed = run_rig(
         &loaded,
         &RunOptions { out: scratch("cyclic_midprep_resumed"), threads: 1, resume: Some(checkpoint), ..Default::default() },
     )

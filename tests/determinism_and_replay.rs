@@ -6,7 +6,7 @@ use ballast::replay::{Checkpoint, CheckpointView, Schedule, state_hash};
 use ballast::scenario;
 use ballast::world::World;
 use crate::util::scratch;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 /// Spheres, clumps and scanned stones on a lattice, falling into a box and
