@@ -1,14 +1,13 @@
 //! Parallel bonds of breakable clumps: the bond spring's stiffness, breakage
 //! at its strength, and clumps that stay whole or break when dropped.
 
-
+use crate::util::*;
 use ballast::contact::bond::BondParams;
 use ballast::contact::law::InteractionSpec;
 use ballast::math::{Quat, Real, Vec3};
 use ballast::shape::{ClumpOptions, ShapeTemplate, Sphere};
 use ballast::world::World;
 use ballast::world::stones::Placement;
-use crate::util::*;
 use std::f64::consts::PI;
 
 const R: Real = 0.01;

@@ -3,15 +3,14 @@
 //! rolling resistance, and the bulk density of a deposited pack, loose and
 //! pressed by a plate.
 
+use crate::util::{run_rig, scratch};
 use ballast::run::RunOptions;
 use ballast::scenario;
-use crate::util::{run_rig, scratch};
 use std::path::{Path, PathBuf};
 
 fn scenario_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
 }
-
 
 /// Runs a scenario with overrides, optionally from a prepared specimen;
 /// returns the whole summary and the output folder.

@@ -6,10 +6,9 @@
 //! time step of t_c/2000 resolves t_c to 0.05 %). Damped restitution to 1 %.
 //! Oblique impacts: see each test.
 
-
+use crate::util::*;
 use ballast::contact::law::InteractionSpec;
 use ballast::math::{Real, Vec3};
-use crate::util::*;
 use std::f64::consts::PI;
 
 /// Hertz theory of a normal impact at relative speed `v`.

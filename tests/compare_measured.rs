@@ -2,10 +2,10 @@
 //! units converted where they can be, and every bad input named by file,
 //! column and value.
 
+use crate::util::scratch;
 use ballast::compare::{Curve, MeasuredData, RigKind, compare};
 use ballast::output::Channel;
 use std::fs;
-use crate::util::scratch;
 use std::path::PathBuf;
 
 /// Writes `text` to a fresh file and returns its path.

@@ -3,11 +3,11 @@
 //! peak, phase, Mohr–Coulomb and LRF3.5 errors, with the right words, and a
 //! headline error that follows its stated formula.
 
+use crate::util::scratch;
 use ballast::compare::report::PHASE_WEIGHT;
 use ballast::compare::{Comparison, Curve, MeasuredData, RigKind, compare};
 use ballast::output::{Channel, SeriesWriter};
 use std::fs;
-use crate::util::scratch;
 use std::path::PathBuf;
 
 /// tau = tau_peak (x / x_peak) e^(1 - x / x_peak).

@@ -18,16 +18,15 @@
 //! The per-specimen numbers, and what the alternatives to both choices gave,
 //! are in docs/seeds.md §5.5.
 
+use crate::util::{run_rig, scratch};
 use ballast::error::InputError;
 use ballast::run::RunOptions;
 use ballast::scenario;
-use crate::util::{run_rig, scratch};
 use std::path::{Path, PathBuf};
 
 fn scenario_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/cyclic_box_quick.toml")
 }
-
 
 /// Seed 004's model 2: its eq 3 sums the rolling torque over every contact
 /// of a grain, so the spheres resist rolling on each other, on the walls
@@ -238,7 +237,12 @@ fn resumes_bit_for_bit_from_a_checkpoint_during_the_preparation() {
     let checkpoint = out.join(format!("checkpoint_{step}.bin"));
     let resumed = run_rig(
         &loaded,
-        &RunOptions { out: scratch("cyclic_midprep_resumed"), threads: 1, resume: Some(checkpoint), ..Default::default() },
+        &RunOptions {
+            out: scratch("cyclic_midprep_resumed"),
+            threads: 1,
+            resume: Some(checkpoint),
+            ..Default::default()
+        },
     )
     .unwrap();
     assert_eq!(straight.summary["status"], "test complete");

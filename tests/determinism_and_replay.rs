@@ -2,10 +2,10 @@
 //! and a checkpoint written at step k and resumed continues bit for bit as
 //! the uninterrupted run, through the library and through `ballast run`.
 
+use crate::util::scratch;
 use ballast::replay::{Checkpoint, CheckpointView, Schedule, state_hash};
 use ballast::scenario;
 use ballast::world::World;
-use crate::util::scratch;
 use std::path::Path;
 use std::process::Command;
 
@@ -72,7 +72,6 @@ fn summary_hash(dir: &Path) -> String {
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["state_hash"].as_str().unwrap().to_string()
 }
-
 
 #[test]
 fn cli_resume_matches_the_uninterrupted_run() {

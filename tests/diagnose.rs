@@ -20,14 +20,13 @@
 //! the default suite: `cargo test --release --test diagnose -- --ignored`
 //! (about an hour on two cores).
 
-
+use crate::util::measured::measured;
+use crate::util::{rig_lock, scratch};
 use ballast::compare::MeasuredData;
 use ballast::diagnose::evaluate::{Evaluator, rig_kind};
 use ballast::diagnose::verdict::Kind;
 use ballast::diagnose::{DiagnoseOptions, Diagnosis, EffectResult, diagnose};
 use ballast::scenario;
-use crate::util::measured::measured;
-use crate::util::{rig_lock, scratch};
 use std::path::{Path, PathBuf};
 
 fn scenario(name: &str) -> PathBuf {

@@ -3,9 +3,9 @@
 //! and with rolling resistance, each from the same prepared specimen; and
 //! the servo over a clump specimen (scenarios/direct_shear_shapes_quick.toml).
 
+use crate::util::{run_rig, scratch};
 use ballast::run::RunOptions;
 use ballast::scenario;
-use crate::util::{run_rig, scratch};
 use std::path::{Path, PathBuf};
 
 fn scenario_path() -> PathBuf {
@@ -15,7 +15,6 @@ fn scenario_path() -> PathBuf {
 fn shipped(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
 }
-
 
 /// Runs the quick rig with overrides, optionally from a prepared specimen;
 /// returns the summary's results.

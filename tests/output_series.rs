@@ -1,10 +1,10 @@
 //! Series CSV: exact round trip, rows on disk as they are written, and input
 //! errors that name the file, the line and the column.
 
+use crate::util::scratch;
 use ballast::output::channel::{Channel, unit_factor};
 use ballast::output::series::{Series, SeriesWriter};
 use std::fs;
-use crate::util::scratch;
 use std::path::PathBuf;
 
 /// A fresh series file path for test `name`.

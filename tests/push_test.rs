@@ -5,17 +5,16 @@
 //! bit for bit and under force control. Then impossible geometry and other
 //! bad input, each named by key and value.
 
+use crate::util::{run_rig, scratch};
 use ballast::replay::Checkpoint;
 use ballast::rig::Rig;
 use ballast::run::RunOptions;
 use ballast::scenario;
-use crate::util::{run_rig, scratch};
 use std::path::{Path, PathBuf};
 
 fn scenario_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/push_test_quick.toml")
 }
-
 
 /// Runs the quick rig with overrides, optionally from a prepared specimen;
 /// returns the summary and the output folder.

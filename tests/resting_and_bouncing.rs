@@ -1,10 +1,9 @@
 //! A sphere resting on a plane settles at the Hertz static overlap, and an
 //! elastic sphere bouncing on a plane keeps its energy.
 
-
+use crate::util::*;
 use ballast::contact::law::InteractionSpec;
 use ballast::math::{Real, Vec3};
-use crate::util::*;
 use std::f64::consts::PI;
 
 const G: Real = 9.81;

@@ -2,10 +2,9 @@
 //! constant-torque theory predicts, and a tetrahedral heap stands still
 //! under EPSD while type A chatters.
 
-
+use crate::util::*;
 use ballast::contact::law::{InteractionSpec, RollingChoice};
 use ballast::math::{Real, Vec3};
-use crate::util::*;
 use std::f64::consts::PI;
 
 const G: Real = 9.81;

@@ -1,8 +1,8 @@
 //! Mass properties of sphere unions against closed forms, the template
 //! constructors, and the clump template files (shipped ones and bad ones).
 
-use std::f64::consts::PI;
 use crate::util::scratch;
+use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 use ballast::math::Vec3;

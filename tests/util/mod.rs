@@ -6,14 +6,14 @@ pub mod measured;
 use ballast::contact::law::{InteractionSpec, PairTable};
 use ballast::material::Material;
 use ballast::math::{Pose, Quat, Real, Vec3};
+use ballast::run::{RunOptions, RunOutcome, run};
+use ballast::scenario::LoadedScenario;
 use ballast::shape::{ShapeKind, ShapeReport, ShapeTemplate, Sphere};
 use ballast::world::World;
 use ballast::world::stones::Placement;
 use ballast::world::structures::Motion;
 use rapier3d_f64::geometry::SharedShape;
 use std::f64::consts::PI;
-use ballast::run::{RunOptions, RunOutcome, run};
-use ballast::scenario::LoadedScenario;
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
