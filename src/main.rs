@@ -2,7 +2,7 @@
 
 use ballast::run::{RunOptions, run};
 use ballast::scenario;
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -17,31 +17,7 @@ struct Cli {
 enum Command {
     /// Prepare the specimen (or resume a checkpoint), run the rig and write
     /// series.csv, summary.json, VTK snapshots, plots and a checkpoint.
-    Run {
-        /// Scenario file (TOML).
-        scenario: PathBuf,
-        /// Override a scenario value, e.g. --set simulation.duration=0.2 (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        overrides: Vec<String>,
-        /// Output folder [default: out/<scenario name>].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Replace results already in the output folder.
-        #[arg(long)]
-        overwrite: bool,
-        /// Worker threads (default: the scenario's simulation.threads; 0 there = all cores).
-        #[arg(long, default_value_t = 0)]
-        threads: usize,
-        /// Continue from a checkpoint file instead of preparing a new specimen.
-        #[arg(long, value_name = "CHECKPOINT")]
-        resume: Option<PathBuf>,
-        /// Also write checkpoint_<STEP>.bin after this step.
-        #[arg(long, value_name = "STEP")]
-        checkpoint_at_step: Option<u64>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    Run(RunArgs),
     /// Compare a scenario's runs with measurements: metrics and where the
     /// model fails (report.html, comparison.json, history.jsonl).
     Compare {
@@ -125,9 +101,38 @@ enum Command {
     },
 }
 
+/// `ballast run`'s arguments.
+#[derive(Args)]
+struct RunArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Override a scenario value, e.g. --set simulation.duration=0.2 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Output folder [default: out/<scenario name>].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Replace results already in the output folder.
+    #[arg(long)]
+    overwrite: bool,
+    /// Worker threads (default: the scenario's simulation.threads; 0 there = all cores).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Continue from a checkpoint file instead of preparing a new specimen.
+    #[arg(long, value_name = "CHECKPOINT")]
+    resume: Option<PathBuf>,
+    /// Also write checkpoint_<STEP>.bin after this step.
+    #[arg(long, value_name = "STEP")]
+    checkpoint_at_step: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Run(args) => report(run_scenario(args)),
         Command::Compare { scenario, measured, overrides, curve_column, out, cache } => {
             report(ballast::cli::compare(&scenario, &measured, &overrides, curve_column.as_deref(), out, &cache))
         }
@@ -172,38 +177,29 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Run { scenario, overrides, out, overwrite, threads, resume, checkpoint_at_step, quiet } => {
-            let loaded = match scenario::load(&scenario, &overrides) {
-                Ok(l) => l,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
-            let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.scenario.simulation.name));
-            let options = RunOptions {
-                out,
-                overwrite,
-                threads,
-                resume,
-                checkpoint_at_step,
-                progress: !quiet,
-                print_warnings: true,
-                records_only: false,
-            };
-            match run(&loaded, &options) {
-                Ok(outcome) => {
-                    println!("{}", serde_json::to_string_pretty(&outcome.summary["results"]).unwrap_or_default());
-                    println!("results in {}", outcome.out.display());
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e:#}");
-                    ExitCode::FAILURE
-                }
-            }
-        }
     }
+}
+
+/// `ballast run`: the results as JSON and where they are.
+fn run_scenario(args: RunArgs) -> anyhow::Result<String> {
+    let loaded = scenario::load(&args.scenario, &args.overrides)?;
+    let out = args.out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.scenario.simulation.name));
+    let options = RunOptions {
+        out,
+        overwrite: args.overwrite,
+        threads: args.threads,
+        resume: args.resume,
+        checkpoint_at_step: args.checkpoint_at_step,
+        progress: !args.quiet,
+        print_warnings: true,
+        records_only: false,
+    };
+    let outcome = run(&loaded, &options)?;
+    Ok(format!(
+        "{}\nresults in {}",
+        serde_json::to_string_pretty(&outcome.summary["results"]).unwrap_or_default(),
+        outcome.out.display()
+    ))
 }
 
 fn bench(
@@ -253,7 +249,14 @@ fn report(result: anyhow::Result<String>) -> ExitCode {
         }
         Err(e) => {
             eprintln!("error: {e:#}");
-            if e.downcast_ref::<ballast::error::InputError>().is_some() { ExitCode::from(2) } else { ExitCode::FAILURE }
+            if is_input_error(&e) { ExitCode::from(2) } else { ExitCode::FAILURE }
         }
     }
+}
+
+/// Whether an `InputError` caused `e`, at any depth: one raised inside a
+/// run (a rig refusing its specimen, say) arrives wrapped in the run's
+/// context, and is still the user's to fix.
+fn is_input_error(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| cause.is::<ballast::error::InputError>())
 }

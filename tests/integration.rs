@@ -13,7 +13,7 @@
 //!   `shape_stl_errors`, `psd_grading`.
 //! - Loads and control: `load_functions`, `load_train_passage`,
 //!   `control_servo`.
-//! - Input: `scenario_errors`, `rig_input_errors`.
+//! - Input: `scenario_errors`, `rig_input_errors`, `cli_exit_codes`.
 //! - Output and replay: `output_series`, `determinism_and_replay`.
 //! - Rigs: `direct_shear`, `push_test`, `cyclic_box`, `calibration`.
 //! - Comparison and diagnosis: `compare_metrics`, `compare_measured`,
@@ -24,6 +24,7 @@ mod util;
 mod bonded_clumps;
 mod calibration;
 mod chung_ooi;
+mod cli_exit_codes;
 mod compare_measured;
 mod compare_metrics;
 mod compare_rigs;
