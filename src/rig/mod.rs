@@ -3,7 +3,6 @@
 //! its test is over and summarises the result. Its state is serialisable, so
 //! checkpoints carry it.
 
-pub mod bounds;
 pub mod bulk_density;
 pub mod cyclic_box;
 pub mod direct_shear;

@@ -1,6 +1,7 @@
 //! The scenario schema. Every table denies unknown keys, so a misspelt key is
 //! an error, never silently ignored.
 
+use super::rig_spec::RigSpec;
 use crate::contact::law::InteractionSpec;
 use crate::math::Real;
 use crate::shape::LengthUnit;
@@ -260,26 +261,4 @@ pub enum Arrangement {
     Random,
     /// A jittered cubic lattice filled layer by layer from the bottom.
     Lattice,
-}
-
-/// The rig the run drives. New rigs add a variant here.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum RigSpec {
-    /// Let the stones settle under gravity until the duration or rest.
-    Settle {
-        /// Stop early once kinetic energy falls below this fraction of its peak.
-        #[serde(default)]
-        rest_kinetic_ratio: Option<Real>,
-    },
-    /// Large direct shear box (seeds 000, 001).
-    DirectShear(crate::rig::direct_shear::DirectShearSpec),
-    /// Single-sleeper lateral push test, STPT (seed 002).
-    PushTest(crate::rig::push_test::PushTestSpec),
-    /// Angle of repose by a lifted cylinder (seed 000 calibration).
-    Repose(crate::rig::repose::ReposeSpec),
-    /// Bulk density of stones deposited in a box (seed 000 calibration).
-    BulkDensity(crate::rig::bulk_density::BulkDensitySpec),
-    /// Cyclic sleeper box test (seeds 003, 004).
-    CyclicBox(Box<crate::rig::cyclic_box::CyclicBoxSpec>),
 }

@@ -226,21 +226,7 @@ pub fn validate(loaded: &LoadedScenario) -> InputResult<()> {
         }
     }
 
-    match &s.rig {
-        RigSpec::DirectShear(spec) => spec.check(&loaded.path)?,
-        RigSpec::PushTest(spec) => spec.check(&loaded.path)?,
-        RigSpec::Repose(spec) => spec.check(loaded)?,
-        RigSpec::BulkDensity(spec) => spec.check(loaded)?,
-        RigSpec::CyclicBox(spec) => spec.check(&loaded.path)?,
-        RigSpec::Settle { rest_kinetic_ratio } => {
-            if let Some(r) = rest_kinetic_ratio
-                && !(*r > 0.0 && *r < 1.0)
-            {
-                return fail("rig.rest_kinetic_ratio".into(), format!("is {r}; allowed: 0 < ratio < 1 (e.g. 1e-4)"));
-            }
-        }
-    }
-    crate::rig::bounds::check_fills_inside_rig(loaded)?;
+    s.rig.check(loaded)?;
     Ok(())
 }
 

@@ -4,9 +4,10 @@
 //! must have a law with every stone material (a pair without a law does not
 //! interact, so stones would fall through the floor).
 
+use super::RigSpec;
 use crate::error::{InputError, InputResult};
 use crate::math::Real;
-use crate::scenario::{LoadedScenario, RigSpec};
+use crate::scenario::LoadedScenario;
 
 /// Slack for rounding in user coordinates, m.
 const TOLERANCE: Real = 1e-9;
