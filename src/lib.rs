@@ -34,7 +34,9 @@
 //! - [`scenario`]: the file format and its checks ([`error`]: every input
 //!   error names the file, the key and the value).
 //! - [`output`], [`replay`]: what a run writes; state hashes and checkpoints.
-//! - [`compare`]: aligns a run with a measured file, per rig and phase.
+//! - [`compare`]: aligns a run with a measured file, per rig and phase
+//!   ([`curve`]: interpolation and areas on sampled curves, which the rigs
+//!   use too).
 //! - [`diagnose`]: which physical effect the model is missing, by trial runs
 //!   with each registered effect, calibrated on null cases.
 //! - [`bench`]: the peers' benchmark scenarios; [`cli`]: the commands.
@@ -44,6 +46,7 @@ pub mod cli;
 pub mod compare;
 pub mod contact;
 pub mod control;
+pub mod curve;
 pub mod diagnose;
 pub mod error;
 pub mod load;

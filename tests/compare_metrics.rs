@@ -2,10 +2,11 @@
 //! scaled and offset curves, Mohr–Coulomb on exact lines, LRF3.5 of shapes
 //! with an analytic area, alignment coverage and settlement per decade.
 
-use ballast::compare::align::{align, interpolate};
+use ballast::compare::align::align;
 use ballast::compare::metrics::{
-    Difference, area, initial_stiffness, lrf35, mean_error, mohr_coulomb, nrmse, peak, rmse, settlement_by_cycle_range,
+    Difference, initial_stiffness, mean_error, mohr_coulomb, nrmse, peak, rmse, settlement_by_cycle_range,
 };
+use ballast::curve::{area, interpolate, lrf35};
 
 /// Shear curve tau = tau_peak (x / x_peak) e^(1 - x / x_peak): zero at the
 /// start, peak tau_peak at x_peak, softening after.

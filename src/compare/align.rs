@@ -3,6 +3,7 @@
 //! abscissae, over the range both cover only, since extrapolating a model
 //! that stopped short would invent the part that matters.
 
+use crate::curve::{interpolate, window};
 use crate::math::Real;
 use serde::Serialize;
 
@@ -31,32 +32,6 @@ pub struct Aligned {
     pub simulated: Vec<Real>,
     pub measured: Vec<Real>,
     pub coverage: Coverage,
-}
-
-/// `y` at `at` by linear interpolation on non-decreasing `x`; None outside
-/// `[x[0], x[last]]`. At an abscissa held by several rows, the first row's
-/// value.
-pub fn interpolate(x: &[Real], y: &[Real], at: Real) -> Option<Real> {
-    let k = x.partition_point(|&v| v < at);
-    if k == x.len() {
-        return None;
-    }
-    if x[k] == at {
-        return Some(y[k]);
-    }
-    if k == 0 {
-        return None;
-    }
-    let t = (at - x[k - 1]) / (x[k] - x[k - 1]);
-    Some(y[k - 1] + t * (y[k] - y[k - 1]))
-}
-
-/// The samples of (non-decreasing) `x`, `y` with `from <= x <= to`.
-pub fn window<'a>(x: &'a [Real], y: &'a [Real], from: Real, to: Real) -> (&'a [Real], &'a [Real]) {
-    let start = x.partition_point(|&v| v < from);
-    let end = x.partition_point(|&v| v <= to);
-    let end = end.max(start);
-    (&x[start..end], &y[start..end])
 }
 
 /// Aligns (`x`, `y`) curves of non-decreasing abscissae: None when they

@@ -1,9 +1,9 @@
 //! Measures of misfit between a simulated and a measured curve, and the rig
-//! summaries that are compared (Mohr–Coulomb line, LRF3.5, settlement per
-//! cycle range). Every error is simulated minus measured: positive means the
-//! model is high.
+//! summaries that are compared (Mohr–Coulomb line, settlement per cycle
+//! range; LRF3.5 is [`crate::curve::lrf35`], which the push test reports
+//! too). Every error is simulated minus measured: positive means the model is
+//! high.
 
-use super::align::{interpolate, window};
 use super::smoothing;
 use crate::math::Real;
 use serde::Serialize;
@@ -106,29 +106,6 @@ pub fn stiffness_window_end(x: &[Real], y: &[Real]) -> Option<Real> {
 pub fn initial_stiffness(x: &[Real], y: &[Real]) -> Option<Real> {
     let end = stiffness_window_end(x, y)?;
     smoothing::window_slope(x, y, x[0], end, smoothing::MIN_SLOPE_SAMPLES)
-}
-
-/// Trapezoid area under `y(x)` from `from` to `to`, interpolating the ends;
-/// None unless the curve spans `[from, to]`.
-pub fn area(x: &[Real], y: &[Real], from: Real, to: Real) -> Option<Real> {
-    let start = interpolate(x, y, from)?;
-    let end = interpolate(x, y, to)?;
-    let (inner_x, inner_y) = window(x, y, from, to);
-    let mut points = vec![(from, start)];
-    points.extend(inner_x.iter().zip(inner_y).filter(|(xi, _)| **xi > from && **xi < to).map(|(&xi, &yi)| (xi, yi)));
-    points.push((to, end));
-    Some(points.windows(2).map(|p| 0.5 * (p[1].0 - p[0].0) * (p[0].1 + p[1].1)).sum())
-}
-
-/// The push displacement LRF3.5 integrates to.
-pub const LRF_DISPLACEMENT_MM: Real = 3.5;
-
-/// LRF3.5 (kN mm, which is N m): area under lateral force (kN) against
-/// displacement (mm) from 0 (or the first sample, if later) to 3.5 mm.
-/// None when the curve stops short of 3.5 mm.
-pub fn lrf35(displacement_mm: &[Real], force_kn: &[Real]) -> Option<Real> {
-    let from = displacement_mm.first()?.max(0.0);
-    area(displacement_mm, force_kn, from, LRF_DISPLACEMENT_MM)
 }
 
 /// A Mohr–Coulomb envelope tau = c + sigma tan(phi).

@@ -19,12 +19,13 @@ pub use measured::{Conversion, MeasuredData};
 pub use report::{Comparison, CurveComparison, Headline};
 pub use rig::RigKind;
 
+use crate::curve::{interpolate, lrf35};
 use crate::math::Real;
 use crate::output::{Channel, unit_factor};
-use align::{align, interpolate};
+use align::align;
 use anyhow::{Context, bail};
 use measured::{same_key, validate_curve};
-use metrics::{Difference, lrf35, mean_error, mohr_coulomb, nrmse, rmse};
+use metrics::{Difference, mean_error, mohr_coulomb, nrmse, rmse};
 use phases::{Pair, phases, sentence};
 use report::{ChannelFit, MohrCoulombComparison, PeakComparison};
 

@@ -26,11 +26,12 @@
 //!   keeps falling with N, and the later half keeps the fit clear of the
 //!   first cycles.
 
-use super::align::{Aligned, interpolate};
+use super::align::Aligned;
 use super::curve::Curve;
-use super::metrics::{Difference, PEAK_HALF_WIDTH, area, range, slope, stiffness_window_end};
+use super::metrics::{Difference, PEAK_HALF_WIDTH, range, slope, stiffness_window_end};
 use super::rig::{RigKind, vertical_displacement};
 use super::smoothing::{MIN_SLOPE_SAMPLES, local_linear, smoothed, smoothed_peak, window_mean, window_slope};
+use crate::curve::{area, interpolate};
 use crate::math::Real;
 use serde::Serialize;
 

@@ -2,8 +2,8 @@
 //! that the headline compares point by point, and the channels compared or
 //! used beside it, each in the unit a comparison works in.
 
-use super::align::interpolate;
 use super::curve::Curve;
+use crate::curve::interpolate;
 use crate::math::Real;
 use crate::output::Channel;
 use serde::Serialize;

@@ -9,11 +9,11 @@
 //! side they favour. Features are values, not errors: a diagnosis compares
 //! their differences through their covariance (see `statistic`).
 
-use crate::compare::align::interpolate;
 use crate::compare::phases::PhaseWindows;
 use crate::compare::rig::vertical_displacement;
 use crate::compare::smoothing::local_linear;
 use crate::compare::{Curve, MeasuredData, RigKind};
+use crate::curve::interpolate;
 use crate::math::Real;
 use anyhow::{Context, bail};
 

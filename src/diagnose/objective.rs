@@ -8,7 +8,7 @@
 //! specimens scatter widely (the dilation of a small box) weigh little, sharp
 //! ones (the peak) much.
 
-use crate::compare::align::interpolate;
+use crate::curve::interpolate;
 use crate::compare::{Comparison, Curve, MeasuredData, RigKind};
 use crate::math::Real;
 use serde::Serialize;

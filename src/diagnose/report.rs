@@ -176,7 +176,7 @@ fn raw_charts(rig: RigKind, measured: &MeasuredData, models: &[(&str, &Evaluatio
             let residual: Vec<(f64, f64)> =
                 m.x.iter()
                     .zip(&m.y)
-                    .filter_map(|(&x, &y)| crate::compare::align::interpolate(&s.x, &s.y, x).map(|v| (x, v - y)))
+                    .filter_map(|(&x, &y)| crate::curve::interpolate(&s.x, &s.y, x).map(|v| (x, v - y)))
                     .collect();
             residuals.push((format!("{name} - measured"), residual));
         }

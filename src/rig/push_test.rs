@@ -42,8 +42,8 @@
 //! the first row is the state at the push start (zero displacement).
 
 use super::PlotSpec;
-use crate::compare::metrics::{area, lrf35};
 use crate::contact::law::{PairLaw, PairTable};
+use crate::curve::{area, interpolate, lrf35};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Quat, Real, Vec3};
 use crate::output::channel::Channel;
@@ -595,7 +595,7 @@ impl PushTest {
         // Plateau: the mean force over the last fifth of the push.
         let plateau =
             (reached > 0.0).then(|| area(&x, &f, 0.8 * reached, reached).map(|a| a / (0.2 * reached))).flatten();
-        let at = |mm: Real| crate::compare::align::interpolate(&x, &f, mm);
+        let at = |mm: Real| interpolate(&x, &f, mm);
         let (bed, under) = self.porosities(world);
         let body = world.structures.body(self.sleeper);
         let mass = body.mass();
