@@ -145,7 +145,7 @@ fn run_in(pool: &rayon::ThreadPool, loaded: &LoadedScenario, options: &RunOption
         "simulated_time_s": world.time,
         "steps": steps,
         "dt_s": world.dt,
-        "rayleigh_time_s": crate::timestep::analyse(&ball_kinds(&world), &[], &world.materials, &world.laws, 1.0).rayleigh,
+        "rayleigh_time_s": crate::timestep::analyse(&ball_kinds(&world), &[], &world.materials, world.laws(), 1.0).rayleigh,
         "stones": world.stones.len(),
         "balls": world.stones.ball_count(),
         "threads": pool.current_num_threads(),

@@ -130,7 +130,7 @@ fn lateral_force_plateaus_lrf_matches_the_curve_and_the_specimen_resumes() {
     let end: Checkpoint<Rig> = Checkpoint::load(&out.join("checkpoint.bin")).unwrap();
     for s in &end.world.structures.list {
         let removed = s.name.starts_with("end_wall");
-        assert_eq!(s.enabled, !removed, "structure {} enabled = {}", s.name, s.enabled);
+        assert_eq!(s.enabled(), !removed, "structure {} enabled = {}", s.name, s.enabled());
     }
 
     // The sleeper settled into the bed under its weight and is carried by

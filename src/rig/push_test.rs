@@ -139,7 +139,7 @@ impl PushTest {
                 ("base", "base_material", base_material),
                 ("sleeper", "sleeper_material", sleeper_material),
             ] {
-                if built.world.laws.get(stone, m).is_none() {
+                if built.world.laws().get(stone, m).is_none() {
                     return Err(InputError::new(
                         path,
                         "interaction",
@@ -653,7 +653,7 @@ fn warn_stiff_parts(built: &mut BuiltWorld, parts: [u16; 3]) {
     for ball in 0..s.ball_count() {
         let (stone, r, m) = (s.ball_material[ball], s.ball_radius[ball], s.ball_body_mass[ball]);
         for &part in &parts {
-            let Some(law) = world.laws.get(stone, part) else { continue };
+            let Some(law) = world.laws().get(stone, part) else { continue };
             let t = match law.normal {
                 crate::contact::law::NormalModel::Linear { stiffness } => std::f64::consts::PI * (m / stiffness).sqrt(),
                 crate::contact::law::NormalModel::Hertz { effective_youngs_modulus } => {

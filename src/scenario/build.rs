@@ -88,7 +88,7 @@ pub fn build_world(loaded: &LoadedScenario) -> InputResult<BuiltWorld> {
     let impact_speed = s.simulation.impact_speed.unwrap_or((2.0 * gravity.length() * drop_height).sqrt().max(0.1));
     let stone_materials: Vec<u16> = balls.iter().map(|b| b.0).collect();
     let walls: Vec<u16> = (0..world.materials.len() as u16).filter(|m| !stone_materials.contains(m)).collect();
-    let mut report = timestep::analyse(&balls, &walls, &world.materials, &world.laws, impact_speed);
+    let mut report = timestep::analyse(&balls, &walls, &world.materials, world.laws(), impact_speed);
     report.include_bonds(&world);
     let mut warnings = Vec::new();
     world.dt = match s.simulation.dt {
@@ -195,9 +195,8 @@ fn add_container(world: &mut World, c: &ContainerSpec, material: u16) {
                 (SharedShape::cuboid(half.x, half.y, half.z), Pose::from_translation(centre))
             }
         };
-        world.structures.add(name, Motion::Fixed, Pose::IDENTITY, vec![part], material, 0.0);
+        world.add_structure(name, Motion::Fixed, Pose::IDENTITY, vec![part], material, 0.0);
     }
-    world.invalidate();
 }
 
 fn add_fill(

@@ -41,7 +41,7 @@ pub struct World {
     pub templates: Vec<ShapeTemplate>,
     pub materials: Vec<Material>,
     /// Read through `laws()`, replaced through `replace_laws` (src/world/edits.rs).
-    pub(crate) laws: PairTable,
+    laws: PairTable,
     pub structures: Structures,
     pub gravity: Vec3,
     pub dt: Real,

@@ -33,8 +33,9 @@ pub struct Structure {
     pub first_surface: usize,
     pub surface_count: usize,
     /// Disabled structures take no contacts (e.g. STPT end walls removed).
-    /// Set through `World::set_structure_enabled`, which records the change.
-    pub enabled: bool,
+    /// Read through `enabled()`; set through `World::set_structure_enabled`,
+    /// which records the change.
+    pub(super) enabled: bool,
     /// Load a driver applies this step (dynamic structures), N and N m.
     pub applied_force: Vec3,
     pub applied_torque: Vec3,
@@ -88,6 +89,13 @@ impl Default for Structures {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vec3::ZERO;
         Structures { physics, list: Vec::new(), surfaces: Vec::new() }
+    }
+}
+
+impl Structure {
+    /// Whether it takes contacts with the stones.
+    pub fn enabled(&self) -> bool {
+        self.enabled
     }
 }
 
