@@ -414,7 +414,6 @@ fn simulated(
     lab: &LabVariance,
     effect: usize,
     fraction: Real,
-    draws: usize,
     size: Shift,
 ) -> (Vec<CaseStat>, Real) {
     let e = &model.effects[effect];
@@ -449,7 +448,7 @@ fn simulated(
             let stray =
                 reference.specimen_cov.scaled(lab.specimen_factor * e.family.prediction_error(reference.n as Real));
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5000 + g as u64);
-            (0..draws)
+            (0..POWER_DRAWS)
                 .filter_map(|_| {
                     let f = pseudo_lab(model, layout, noise, group, lab.specimen_factor, &mut rng)?;
                     let eta = stray.sample(&mut rng);
@@ -527,7 +526,7 @@ pub fn power(
     effect: usize,
     fraction: Real,
 ) -> Power {
-    let (cases, _) = simulated(model, layout, noise, lab, effect, fraction, POWER_DRAWS, Shift::LowerBound);
+    let (cases, _) = simulated(model, layout, noise, lab, effect, fraction, Shift::LowerBound);
     let n = cases.len().max(1) as Real;
     let first = cases.iter().filter(|c| c.first() == Some(effect)).count();
     let detected = cases.iter().filter(|c| c.detected(&calibration.thresholds) == Some(effect)).count();
@@ -581,7 +580,7 @@ pub fn interval_tolerance(
     let mut excess: Vec<Real> = Vec::new();
     for side in sides {
         for f in [0.5 * side, side] {
-            let (cases, x) = simulated(model, layout, noise, lab, effect, f, POWER_DRAWS, Shift::AsPredicted);
+            let (cases, x) = simulated(model, layout, noise, lab, effect, f, Shift::AsPredicted);
             for c in cases.iter().filter(|c| c.effects[effect].support > calibration.thresholds[effect]) {
                 let s = &c.effects[effect];
                 excess.push(s.chi2_at(x) - s.chi2_min);
