@@ -171,6 +171,39 @@ fn simulated_curves_are_checked_like_measured_ones() {
     assert!(message.contains("column 'lateral_force_kN'"), "{message}");
 }
 
+/// The cyclic box compares the settlement at every whole cycle, so a cycle
+/// number past `RigKind::MAX_CYCLE` is refused rather than asking for a
+/// curve of that many points (found by fuzzing: 1e308 ran out of memory).
+#[test]
+fn a_cycle_past_the_largest_compared_is_refused() {
+    let path = file("cycle_1e308", "cycle,permanent_settlement_mm\n1,0.5\n2,0.7\n1e308,0.9\n");
+    let message = MeasuredData::read(&path, RigKind::CyclicBox, None).unwrap_err().to_string();
+    fs::remove_file(&path).unwrap();
+    assert!(message.contains(&path.display().to_string()), "{message}");
+    assert!(message.contains("data row 3, column 'cycle'"), "{message}");
+    assert!(message.contains("value 1e308"), "{message}");
+    assert!(message.contains("largest cycle compared, 1e7"), "{message}");
+}
+
+/// Curves that share two measured samples are refused by the comparison
+/// (its peak is read off a smoothed curve of at least three), not a panic
+/// (found by fuzzing).
+#[test]
+fn curves_sharing_fewer_than_three_samples_are_not_compared() {
+    let curve = |source: &str| {
+        Curve::new(
+            source,
+            vec![
+                (Channel::new("lateral_displacement", "mm"), vec![0.5, 1.0]),
+                (Channel::new("lateral_force", "kN"), vec![1.9, 2.0]),
+            ],
+        )
+    };
+    let measured = MeasuredData::from_curves("lab.csv", RigKind::PushTest, vec![curve("lab.csv")]).unwrap();
+    let message = format!("{:#}", compare(RigKind::PushTest, &[curve("run")], &measured).unwrap_err());
+    assert!(message.contains("share fewer than 3 measured samples of lateral_displacement_mm"), "{message}");
+}
+
 /// A `repeat` column tells repeats of one test apart: each (key, repeat) is
 /// a curve of its own, labelled with its repeat.
 #[test]

@@ -207,7 +207,8 @@ pub(super) fn same_key(a: &Curve, b: &Curve) -> bool {
 }
 
 /// Checks what every compared curve must satisfy: the rig's independent
-/// variable and a main channel, finite values, at least two rows and an
+/// variable and a main channel, finite values (cycles of the cyclic box up
+/// to [`RigKind::MAX_CYCLE`]), at least two rows and an
 /// independent variable that advances and never decreases (rows at equal
 /// abscissa are fine: a run holds still while it applies the normal load).
 pub(super) fn validate_curve(rig: RigKind, curve: &Curve) -> InputResult<()> {
@@ -232,6 +233,19 @@ pub(super) fn validate_curve(rig: RigKind, curve: &Curve) -> InputResult<()> {
         }
     }
     let column = independent.column();
+    if rig == RigKind::CyclicBox
+        && let Some(k) = x.iter().position(|&n| n > RigKind::MAX_CYCLE)
+    {
+        return Err(InputError::new(
+            file,
+            format!("data row {}, column '{column}'", curve.row(k)),
+            format!(
+                "value {:?} is past the largest cycle compared, {:e}: the settlement is compared at every whole cycle",
+                x[k],
+                RigKind::MAX_CYCLE
+            ),
+        ));
+    }
     let in_curve =
         curve.key().map_or_else(String::new, |key| format!(" in the curve {} = {}", key.channel.column(), key.value));
     if curve.len() < 2 {

@@ -107,12 +107,19 @@ fn span(x: &[Real]) -> String {
 fn compare_curve(rig: RigKind, simulated: &Curve, measured: &Curve) -> anyhow::Result<CurveComparison> {
     let simulated_main = rig.main_curve(simulated).expect("validated curve");
     let measured_main = rig.main_curve(measured).expect("validated curve");
-    let Some(aligned) = align((&simulated_main.x, &simulated_main.y), (&measured_main.x, &measured_main.y)) else {
+    // The peak is read off the smoothed curves, whose window needs a few
+    // samples: fewer shared samples cannot be compared.
+    let aligned = align((&simulated_main.x, &simulated_main.y), (&measured_main.x, &measured_main.y))
+        .filter(|aligned| aligned.x.len() >= smoothing::MIN_WINDOW_SAMPLES);
+    let Some(aligned) = aligned else {
         bail!(
-            "the simulated {} ({}) and the measured one ({}) share fewer than two measured samples of {}",
+            "the simulated {} ({}) and the measured one ({}) share fewer than {} measured samples of {}, the \
+             fewest a comparison reads a peak from: give a measured curve of more rows, or a run that covers \
+             more of it",
             simulated_main.column,
             span(&simulated_main.x),
             span(&measured_main.x),
+            smoothing::MIN_WINDOW_SAMPLES,
             rig.independent().column()
         );
     };

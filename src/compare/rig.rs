@@ -128,6 +128,12 @@ impl RigKind {
             .then_some(("rig.normal_stress_kpa", "kPa"))
     }
 
+    /// The largest cycle number a cyclic box curve may reach: its main curve
+    /// holds a point per whole cycle, so a cycle column of 1e308 would ask
+    /// for more memory than there is. Ten million is past any lab test
+    /// (they stop at a few million) and any run.
+    pub const MAX_CYCLE: Real = 1e7;
+
     /// The curve the headline compares. For the cyclic box that is the
     /// permanent settlement at each whole cycle N (the value at cycle = N, the
     /// end of the cycle's unloading), so a trace sampled many times a cycle
