@@ -13,7 +13,9 @@
 //!   `shape_stl_errors`, `psd_grading`.
 //! - Loads and control: `load_functions`, `load_train_passage`,
 //!   `control_servo`.
-//! - Input: `scenario_errors`, `rig_input_errors`, `cli_exit_codes`.
+//! - Input: `scenario_errors`, `rig_input_errors`, `cli_exit_codes`; fuzzing
+//!   of the readers (`fuzz_scenario`, `fuzz_measured`, `fuzz_stl`, with
+//!   proptest: `PROPTEST_CASES=20000` for a long run).
 //! - Output and replay: `output_series`, `determinism_and_replay`.
 //! - Rigs: `direct_shear`, `push_test`, `cyclic_box`, `calibration`.
 //! - Comparison and diagnosis: `compare_metrics`, `compare_measured`,
@@ -33,6 +35,9 @@ mod cyclic_box;
 mod determinism_and_replay;
 mod diagnose;
 mod direct_shear;
+mod fuzz_measured;
+mod fuzz_scenario;
+mod fuzz_stl;
 mod load_functions;
 mod load_train_passage;
 mod output_series;

@@ -1,6 +1,8 @@
-//! Helpers shared by the tests: a scratch folder per test, and small
-//! worlds of one or two spheres for the contact physics.
+//! Helpers shared by the tests: a scratch folder per test, small worlds of
+//! one or two spheres for the contact physics, synthetic measurements
+//! (`measured`) and the fuzzing of the input readers (`fuzz`).
 
+pub mod fuzz;
 pub mod measured;
 
 use ballast::contact::law::{InteractionSpec, PairTable};
