@@ -1,12 +1,13 @@
-//! Fuzzing the STL reader of scanned stones (`TriangleMesh::read_stl`): a
-//! closed mesh (an octahedron, or a shipped scanned stone) edited as a mesh
-//! (hostile coordinates, welded corners, dropped, repeated and flipped
-//! triangles, wrong units), written as binary STL, as binary STL whose header
-//! starts with `solid`, or as ASCII STL, then edited as bytes, and read in
-//! metres and in millimetres. Mesh edits keep the file readable, so the
-//! checks behind the parser (size, degenerate triangles, topology, winding)
-//! see them; byte edits test the parsing. Whatever the bytes, the reader
-//! returns a mesh or an error naming the file, never a panic.
+//! Fuzzing the STL reader of scanned stones (`TriangleMesh::read_stl`, whose
+//! parsing the push test's sleeper mesh shares): a closed mesh (an
+//! octahedron, or a shipped scanned stone) edited as a mesh (hostile
+//! coordinates, welded corners, dropped, repeated and flipped triangles,
+//! wrong units), written as binary STL, as binary STL whose header starts
+//! with `solid`, or as ASCII STL, then edited as bytes, and read in metres
+//! and in millimetres. Mesh edits keep the file readable, so the checks
+//! behind the parser (size, degenerate triangles, topology, winding) see
+//! them; byte edits test the parsing. Whatever the bytes, the reader returns
+//! a mesh or an error naming the file, never a panic.
 //!
 //! A file that panics is left in target/tmp/fuzz_crashes/stl/.
 

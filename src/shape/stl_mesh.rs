@@ -57,6 +57,17 @@ impl TriangleMesh {
     /// Reads and validates an STL file whose coordinates are in `units`.
     pub fn read_stl(path: impl AsRef<Path>, units: LengthUnit) -> InputResult<TriangleMesh> {
         let path = path.as_ref();
+        let mesh = TriangleMesh::read_stl_unchecked(path, units)?;
+        mesh.validate(path, units)?;
+        Ok(mesh)
+    }
+
+    /// Reads an STL file (binary or ASCII) whose coordinates are in `units`
+    /// into metres, without [`TriangleMesh::validate`]'s checks that it can
+    /// be a stone: for meshes of other sizes (the push test's sleeper),
+    /// which run those checks their own way.
+    pub fn read_stl_unchecked(path: impl AsRef<Path>, units: LengthUnit) -> InputResult<TriangleMesh> {
+        let path = path.as_ref();
         let err = |message: String| InputError::new(path, "", message);
         let mut bytes = std::fs::read(path).map_err(|e| err(format!("cannot read the mesh file: {e}")))?;
         if bytes.is_empty() {
@@ -101,9 +112,7 @@ impl TriangleMesh {
             merged.push(index);
         }
         let triangles = stl.faces.iter().map(|f| f.vertices.map(|i| merged[i])).collect();
-        let mesh = TriangleMesh { vertices, triangles };
-        mesh.validate(path, units)?;
-        Ok(mesh)
+        Ok(TriangleMesh { vertices, triangles })
     }
 
     /// Checks, in order: finite coordinates, ballast size (units), no

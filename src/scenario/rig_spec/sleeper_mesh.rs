@@ -2,7 +2,7 @@
 //! metres and checked as a stone mesh is, at sleeper size.
 
 use crate::error::{InputError, InputResult};
-use crate::math::{Real, Vec3};
+use crate::math::Real;
 use crate::shape::{LengthUnit, TriangleMesh};
 use std::path::Path;
 
@@ -12,39 +12,12 @@ const SLEEPER_EXTENT: (Real, Real) = (0.1, 10.0);
 
 /// Reads and validates a sleeper STL. `TriangleMesh::read_stl` checks stone
 /// meshes and rejects anything over 1 m, so this reads the file the same way
-/// and runs the same checks (closed, one surface, consistent outward winding,
-/// no degenerate triangles: all independent of scale) on a copy scaled to
-/// stone size.
+/// (`read_stl_unchecked`) and runs the same checks (closed, one surface,
+/// consistent outward winding, no degenerate triangles: all independent of
+/// scale) on a copy scaled to stone size.
 pub(super) fn read_sleeper_stl(path: &Path, units: LengthUnit) -> InputResult<TriangleMesh> {
     let err = |message: String| InputError::new(path, "", message);
-    let mut bytes = std::fs::read(path).map_err(|e| err(format!("cannot read the sleeper mesh: {e}")))?;
-    let binary_size = bytes.get(80..84).map(|n| 84 + 50 * u32::from_le_bytes(n.try_into().unwrap()) as u64);
-    if bytes.starts_with(b"solid") && binary_size == Some(bytes.len() as u64) {
-        // A binary file whose header starts with "solid" (see stl_mesh.rs).
-        bytes[..5].fill(b' ');
-    }
-    let stl = stl_io::read_stl(&mut std::io::Cursor::new(bytes))
-        .map_err(|e| err(format!("not a readable STL file: {e}; expected binary or ASCII STL")))?;
-    if stl.faces.is_empty() {
-        return Err(err("the mesh has no triangles".into()));
-    }
-    let scale = units.metres_per_unit();
-    let mut index_of = std::collections::HashMap::new();
-    let mut vertices = Vec::new();
-    let merged: Vec<u32> = stl
-        .vertices
-        .iter()
-        .map(|v| {
-            let next = vertices.len() as u32;
-            let index = *index_of.entry(v.0.map(|c| (c + 0.0).to_bits())).or_insert(next);
-            if index == next {
-                vertices.push(Vec3::new(v.0[0] as Real, v.0[1] as Real, v.0[2] as Real) * scale);
-            }
-            index
-        })
-        .collect();
-    let triangles = stl.faces.iter().map(|f| f.vertices.map(|i| merged[i])).collect();
-    let mesh = TriangleMesh { vertices, triangles };
+    let mesh = TriangleMesh::read_stl_unchecked(path, units)?;
     if let Some(v) = mesh.vertices.iter().position(|v| !v.is_finite()) {
         return Err(err(format!("vertex {v} has a non-finite coordinate {}", mesh.vertices[v])));
     }
