@@ -20,7 +20,7 @@
 //! default suite's diagnoses".
 
 use crate::util::measured::measured;
-use crate::util::{rig_lock, scratch};
+use crate::util::{Cores, scratch};
 use ballast::compare::MeasuredData;
 use ballast::diagnose::evaluate::{Evaluator, rig_kind};
 use ballast::diagnose::verdict::Kind;
@@ -63,7 +63,7 @@ fn run_diagnosis(
     let evaluator = Evaluator::new(&path, base, data, &cache()).unwrap();
     let effects = effects.map(|names| names.iter().map(|n| n.to_string()).collect());
     let d = {
-        let _alone = rig_lock();
+        let _cores = Cores::take(1);
         diagnose(evaluator, &DiagnoseOptions { rounds, effects, ..Default::default() }).unwrap()
     };
     println!("{}", ballast::diagnose::report::diagnosis_text(&d));

@@ -4,8 +4,8 @@
 //! the modules are in `util/`.
 //!
 //! Run one group with a filter, e.g. `cargo test --release --test
-//! integration direct_shear::`. The heavy rig tests share one lock
-//! (`util::rig_lock`) so that two of them do not split the two cores.
+//! integration direct_shear::`. Rig runs and diagnoses hold the cores they
+//! use (`util::Cores`), so that two of them never split a core.
 //!
 //! - Contact physics on one or two spheres: `resting_and_bouncing`,
 //!   `chung_ooi`, `rolling_resistance`, `bonded_clumps`.

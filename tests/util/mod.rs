@@ -17,20 +17,56 @@ use ballast::world::structures::Motion;
 use rapier3d_f64::geometry::SharedShape;
 use std::f64::consts::PI;
 use std::path::PathBuf;
-use std::sync::{Mutex, MutexGuard};
+use std::sync::{Condvar, Mutex};
 
-/// Held while a test runs a rig or a diagnosis: each keeps both cores busy
-/// on its own, so two at once only slow each other (and blur what each
-/// takes); lighter tests go on beside it.
-pub fn rig_lock() -> MutexGuard<'static, ()> {
-    static LOCK: Mutex<()> = Mutex::new(());
-    // A test that failed while holding it leaves nothing half-done behind.
-    LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+/// The cores a test holds while it runs a rig or a diagnosis, out of the
+/// machine's: a rig run takes as many as its threads (the quick rigs' tests
+/// run on one thread, so two go side by side; a run on every core goes
+/// alone), a diagnosis one (its runs share the process's rayon pool, so two
+/// diagnoses side by side do not oversubscribe it). Measured on two cores:
+/// one lock for every rig run and diagnosis instead made the suite's tests
+/// take 944 s (the 23 binaries before them: ~744 s): single-threaded runs
+/// left a core idle.
+pub struct Cores {
+    held: usize,
 }
 
-/// `ballast::run::run` under [`rig_lock`].
+static FREE: Mutex<Option<usize>> = Mutex::new(None);
+static RELEASED: Condvar = Condvar::new();
+
+fn machine_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+impl Cores {
+    /// Waits until `wanted` cores (at most the machine's) are free, and holds them.
+    pub fn take(wanted: usize) -> Cores {
+        let held = wanted.clamp(1, machine_cores());
+        // A test that failed while holding cores has given them back on drop.
+        let mut free = FREE.lock().unwrap_or_else(|p| p.into_inner());
+        loop {
+            let available = free.get_or_insert_with(machine_cores);
+            if *available >= held {
+                *available -= held;
+                return Cores { held };
+            }
+            free = RELEASED.wait(free).unwrap_or_else(|p| p.into_inner());
+        }
+    }
+}
+
+impl Drop for Cores {
+    fn drop(&mut self) {
+        let mut free = FREE.lock().unwrap_or_else(|p| p.into_inner());
+        *free.get_or_insert_with(machine_cores) += self.held;
+        RELEASED.notify_all();
+    }
+}
+
+/// `ballast::run::run`, holding the cores its threads use (0: every core).
 pub fn run_rig(loaded: &LoadedScenario, options: &RunOptions) -> anyhow::Result<RunOutcome> {
-    let _alone = rig_lock();
+    let threads = if options.threads > 0 { options.threads } else { loaded.scenario.simulation.threads };
+    let _cores = Cores::take(if threads == 0 { usize::MAX } else { threads });
     run(loaded, options)
 }
 
