@@ -25,8 +25,8 @@ use std::sync::{Condvar, Mutex};
 /// alone), a diagnosis one (its runs share the process's rayon pool, so two
 /// diagnoses side by side do not oversubscribe it). Measured on two cores:
 /// one lock for every rig run and diagnosis instead made the suite's tests
-/// take 944 s (the 23 binaries before them: ~744 s): single-threaded runs
-/// left a core idle.
+/// take 944 s, against 870 s with this (single-threaded runs left a core
+/// idle); the 23 binaries before them took ~744 s.
 pub struct Cores {
     held: usize,
 }
