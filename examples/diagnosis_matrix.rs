@@ -102,8 +102,24 @@ struct Outcome {
     supported: Vec<String>,
     interval_holds: Option<bool>,
     within_floor: bool,
+    /// The detection limit this case's own diagnosis states for the hidden
+    /// effect on its side (signed fraction; None: not within the range).
+    /// The first null's limits place the cases, but a case's noise and
+    /// channels set the limit its verdict is held to.
+    own_limit: Option<f64>,
     seconds: f64,
     verdict: String,
+}
+
+impl Outcome {
+    /// Whether the hidden effect lies at or beyond the limit the case's own
+    /// diagnosis states.
+    fn above_own_limit(&self) -> bool {
+        match (&self.case.truth, self.own_limit) {
+            (Truth::Hidden { fraction, .. }, Some(limit)) => fraction.abs() >= limit.abs() - 1e-9,
+            _ => false,
+        }
+    }
 }
 
 struct Args {
@@ -146,7 +162,7 @@ fn main() -> anyhow::Result<()> {
     let cache = args.out.join("cache");
     std::fs::create_dir_all(&args.out)?;
     let mut log = std::fs::File::create(args.out.join("cases.tsv"))?;
-    writeln!(log, "rig\tcase\tseed\tnoise\tsubset\tthin\tkind\tfirst\tsupported\tinterval\tfloor\tseconds\tverdict")?;
+    writeln!(log, "rig\tcase\tseed\tnoise\tsubset\tthin\town_limit\tkind\tfirst\tsupported\tinterval\tfloor\tseconds\tverdict")?;
     let mut summary = String::new();
     let started = Instant::now();
     for rig in RIGS.iter().filter(|r| args.rigs.iter().any(|n| n == r.name)) {
@@ -226,13 +242,18 @@ fn main() -> anyhow::Result<()> {
         for o in &outcomes {
             writeln!(
                 log,
-                "{}\t{}\t{}\t{}\t{}\t{}\t{:?}\t{}\t{}\t{}\t{}\t{:.0}\t{}",
+                "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{:?}\t{}\t{}\t{}\t{}\t{:.0}\t{}",
                 rig.name,
                 truth_words(&o.case.truth),
                 o.case.seed,
                 o.case.noise,
                 rig.subsets[o.case.subset].join("+"),
                 o.case.thin,
+                match (&o.case.truth, o.own_limit) {
+                    (Truth::Null, _) => "-".to_string(),
+                    (_, Some(l)) => format!("{l:+.2}"),
+                    (_, None) => "none".to_string(),
+                },
                 o.kind,
                 o.first,
                 o.supported.join(","),
@@ -340,6 +361,15 @@ fn run_case(
         }),
         Truth::Null => None,
     };
+    let own_limit = match &case.truth {
+        Truth::Hidden { effect, fraction, .. } => d
+            .limits
+            .iter()
+            .find(|p| &p.name == effect)
+            .and_then(|p| p.sides.iter().find(|s| s.direction * fraction > 0.0))
+            .and_then(|s| s.fraction),
+        Truth::Null => None,
+    };
     let outcome = Outcome {
         case: case.clone(),
         kind: d.kind,
@@ -347,6 +377,7 @@ fn run_case(
         supported,
         interval_holds,
         within_floor: d.final_error <= d.floor,
+        own_limit,
         seconds: start.elapsed().as_secs_f64(),
         verdict: d.verdict.clone(),
     };
@@ -441,39 +472,50 @@ fn per_cycle(body: &[Vec<f64>], cycle: usize) -> Vec<Vec<f64>> {
     out
 }
 
-/// The rig's rates, with counts.
+/// The rig's rates, with counts: false positives on the nulls, then the
+/// hidden cases split twice, by where they were placed (the first null's
+/// limits) and by the limit each case's own diagnosis states.
 fn rates(rig: &str, outcomes: &[Outcome], seconds: f64) -> String {
     let nulls: Vec<&Outcome> = outcomes.iter().filter(|o| matches!(o.case.truth, Truth::Null)).collect();
     let flagged = |o: &&&Outcome| matches!(o.kind, Kind::Explained | Kind::PartlyExplained | Kind::NotExplained);
     let fp = nulls.iter().filter(flagged).count();
-    let above: Vec<&Outcome> =
-        outcomes.iter().filter(|o| matches!(o.case.truth, Truth::Hidden { above: true, .. })).collect();
-    let below: Vec<&Outcome> =
-        outcomes.iter().filter(|o| matches!(o.case.truth, Truth::Hidden { above: false, .. })).collect();
-    let name = |o: &Outcome| match &o.case.truth {
-        Truth::Hidden { effect, .. } => effect.clone(),
-        Truth::Null => String::new(),
-    };
-    let detected: Vec<&&Outcome> =
-        above.iter().filter(|o| o.supported.contains(&name(o)) && o.first == name(o)).collect();
-    let first = above.iter().filter(|o| o.first == name(o)).count();
-    let holds = detected.iter().filter(|o| o.interval_holds == Some(true)).count();
-    let floor = detected.iter().filter(|o| o.within_floor).count();
-    let cannot = below.iter().filter(|o| o.kind == Kind::CannotTell).count();
-    // Below the limit a detection is not promised, but it is no error when it
-    // names the hidden effect; "agrees" would be one.
-    let found_below = below.iter().filter(|o| o.supported.contains(&name(o)) && o.first == name(o)).count();
-    let agrees_below = below.iter().filter(|o| o.kind == Kind::Agrees).count();
     let agrees_nulls = nulls.iter().filter(|o| o.kind == Kind::Agrees).count();
+    let hidden: Vec<&Outcome> = outcomes.iter().filter(|o| matches!(o.case.truth, Truth::Hidden { .. })).collect();
+    let placed = |o: &&Outcome| matches!(o.case.truth, Truth::Hidden { above: true, .. });
     format!(
         "{rig}: false positives {fp}/{} nulls ({:.1} %, 95 % upper bound {:.1} %; agrees {agrees_nulls}, cannot tell {}); \
-         at/above the limit: detected {}/{} ({:.0} %), ranked first {first}/{}, interval holds the truth {holds}/{} detected, \
-         within the floor after applying {floor}/{}; below the limit: cannot tell {cannot}/{}, the hidden effect found \
-         anyway {found_below}, agrees {agrees_below}; wall {seconds:.0} s",
+         by the first null's limits: {}; by each case's own stated limit: {}; wall {seconds:.0} s",
         nulls.len(),
         100.0 * fp as f64 / nulls.len().max(1) as f64,
         100.0 * upper_bound(fp, nulls.len()),
         nulls.iter().filter(|o| o.kind == Kind::CannotTell).count(),
+        hidden_rates(&hidden, placed),
+        hidden_rates(&hidden, |o: &&Outcome| o.above_own_limit()),
+    )
+}
+
+/// Rates of hidden cases split by `above` (at or beyond the limit): above
+/// it, detected (ranked first and supported), ranked first, interval holds
+/// the truth and within the floor after applying; below it, "cannot tell",
+/// the hidden effect found anyway, and "agrees" (an error there).
+fn hidden_rates(hidden: &[&Outcome], above: impl Fn(&&Outcome) -> bool) -> String {
+    let name = |o: &Outcome| match &o.case.truth {
+        Truth::Hidden { effect, .. } => effect.clone(),
+        Truth::Null => String::new(),
+    };
+    let found = |o: &&&Outcome| o.supported.contains(&name(o)) && o.first == name(o);
+    let (above, below): (Vec<&Outcome>, Vec<&Outcome>) = hidden.iter().partition(|o| above(o));
+    let detected: Vec<&&Outcome> = above.iter().filter(found).collect();
+    let first = above.iter().filter(|o| o.first == name(o)).count();
+    let holds = detected.iter().filter(|o| o.interval_holds == Some(true)).count();
+    let floor = detected.iter().filter(|o| o.within_floor).count();
+    let cannot = below.iter().filter(|o| o.kind == Kind::CannotTell).count();
+    let found_below = below.iter().filter(found).count();
+    let agrees_below = below.iter().filter(|o| o.kind == Kind::Agrees).count();
+    format!(
+        "at/above the limit: detected {}/{} ({:.0} %), ranked first {first}/{}, interval holds the truth {holds}/{} \
+         detected, within the floor after applying {floor}/{}; below the limit: cannot tell {cannot}/{}, the hidden \
+         effect found anyway {found_below}, agrees {agrees_below}",
         detected.len(),
         above.len(),
         100.0 * detected.len() as f64 / above.len().max(1) as f64,
