@@ -33,6 +33,7 @@ pub mod model;
 pub mod noise;
 pub mod power;
 pub mod report;
+pub mod smoother;
 pub mod statistic;
 pub mod verdict;
 

@@ -406,8 +406,9 @@ pub fn trials_words(r: &EffectResult) -> String {
     };
     let how = match r.family {
         crate::diagnose::statistic::Family::Corrected { drift } => format!("corrected, drift {drift:.3}"),
-        crate::diagnose::statistic::Family::Smoothed { factor } => {
-            format!("a line through the trials, variance {factor:.2}")
+        crate::diagnose::statistic::Family::Smoothed { factor, local } => {
+            let fit = if local { "a local fit (the line bends)" } else { "a line" };
+            format!("{fit} through the trials, variance {factor:.2}")
         }
         crate::diagnose::statistic::Family::AsIs => "taken as they are".to_string(),
     };

@@ -23,6 +23,7 @@ use super::features::{Layout, Sampled};
 use super::grid::{Axis, ProfilePoint, profile_points};
 use super::linalg::{Matrix, Shrinkage, mean_of};
 use super::model::ModelRuns;
+use super::smoother::{Smoother, Trials};
 use crate::math::Real;
 use serde::Serialize;
 
@@ -33,11 +34,12 @@ pub enum Family {
     /// On the baseline's specimen (or re-referenced to it), corrected by its
     /// offset; `drift` is r.
     Corrected { drift: Real },
-    /// Each trial on a specimen of its own: the specimens' mean plus a
-    /// quadratic in the strength fitted to the trials' departures from it,
-    /// so no one specimen's scatter makes the prediction; `factor` is its
-    /// variance as a share of a specimen's.
-    Smoothed { factor: Real },
+    /// Each trial on a specimen of its own: the specimens' mean plus a fit
+    /// per side to the trials' departures from it (see `smoother`), so no
+    /// one specimen's scatter makes the prediction; `factor` is its
+    /// variance as a share of a specimen's, `local` whether a side bends
+    /// enough that a local fit took the line's place.
+    Smoothed { factor: Real, local: bool },
     /// One trial per whole level, on a specimen of its own, taken as it is.
     AsIs,
 }
@@ -50,7 +52,7 @@ impl Family {
     pub fn prediction_error(self, n: Real) -> Real {
         match self {
             Family::Corrected { drift } => drift,
-            Family::Smoothed { factor } => (factor - 1.0 / n).max(0.0),
+            Family::Smoothed { factor, .. } => (factor - 1.0 / n).max(0.0),
             Family::AsIs => 0.0,
         }
     }
@@ -59,7 +61,7 @@ impl Family {
     fn factor(self, n: Real) -> Real {
         match self {
             Family::Corrected { drift } => 1.0 / n + drift,
-            Family::Smoothed { factor } => factor,
+            Family::Smoothed { factor, .. } => factor,
             Family::AsIs => 1.0,
         }
     }
@@ -283,18 +285,30 @@ impl ModelFeatures {
                 }
                 let xs: Vec<Real> = nodes.iter().map(|n| n.0).collect();
                 let points = profile_points(&xs, levels);
-                let weights =
-                    if smoothed { smoothing_weights(&xs, &counts, e.axis.origin(), &points) } else { Vec::new() };
+                let mut weights = Vec::new();
                 if smoothed {
+                    let node_features: Vec<&[Real]> = nodes.iter().map(|n| n.1.as_slice()).collect();
+                    let smoother = Smoother::choose(&Trials {
+                        xs: &xs,
+                        features: &node_features,
+                        counts: &counts,
+                        origin: e.axis.origin(),
+                        mean: &mean,
+                        specimens: spec_features.len(),
+                        precision: &precision,
+                    });
+                    let at: Vec<Real> = points.iter().map(|p| p.x).collect();
+                    weights = smoother.weights(&xs, &counts, &at);
                     // The prediction's variance, at the point where it is
                     // largest: the mean's 1/n and each node's weight squared
-                    // over its specimens.
+                    // over its specimens; and how far the fit strays from
+                    // its trials beyond their scatter.
                     let spread = weights
                         .iter()
                         .map(|w| w.iter().zip(&counts).map(|(v, c)| v * v / *c as Real).sum::<Real>())
                         .fold(0.0, Real::max);
-                    let misfit = line_misfit(&nodes, &counts, e.axis.origin(), &mean, spec_features.len(), &precision);
-                    family = Family::Smoothed { factor: 1.0 / n + spread + misfit };
+                    let local = smoother.sides().iter().any(|s| s.bandwidth.is_some());
+                    family = Family::Smoothed { factor: 1.0 / n + spread + smoother.misfit(), local };
                 }
                 // A smoothed effect's specimens already carry how its shift
                 // varies from one to the next.
@@ -342,80 +356,6 @@ fn interaction_of(
         count += 1;
     }
     sums.iter().map(|v| v / (2.0 * count.max(1) as Real)).collect()
-}
-
-/// How far a smoothed effect's trials depart from its fitted lines beyond
-/// their specimens' scatter, as a share of a specimen's variance (the worse
-/// side): a line predicts a response that bends between its nodes only as
-/// well as this, so it adds to the prediction's error. Per side, with K
-/// nodes of c_k specimens each, their departures from the specimens' mean
-/// (of n) and residuals r_k about the line fitted to them,
-/// sum_k c_k r_k' P r_k / p would be K - 1 + sum_k c_k / n for a straight
-/// response; the excess, spread over the side's specimens, is the share. A
-/// side of one node has no residual to tell by and counts nothing.
-fn line_misfit(
-    nodes: &[(Real, Vec<Real>)],
-    counts: &[usize],
-    origin: Real,
-    mean: &[Real],
-    specimens: usize,
-    precision: &Matrix,
-) -> Real {
-    let p = mean.len() as Real;
-    [-1.0, 1.0]
-        .into_iter()
-        .map(|side: Real| {
-            let on: Vec<usize> = (0..nodes.len()).filter(|&k| (nodes[k].0 - origin) * side > 0.0).collect();
-            if on.len() < 2 {
-                return 0.0;
-            }
-            let u = |k: usize| nodes[k].0 - origin;
-            let c = |k: usize| counts[k] as Real;
-            let sum_sq: Real = on.iter().map(|&k| c(k) * u(k) * u(k)).sum();
-            let slope: Vec<Real> = (0..mean.len())
-                .map(|i| on.iter().map(|&k| c(k) * u(k) * (nodes[k].1[i] - mean[i])).sum::<Real>() / sum_sq)
-                .collect();
-            let q: Real = on
-                .iter()
-                .map(|&k| {
-                    let r: Vec<Real> = (0..mean.len()).map(|i| nodes[k].1[i] - mean[i] - slope[i] * u(k)).collect();
-                    c(k) * precision.quadratic(&r) / p
-                })
-                .sum();
-            let trial_specimens: Real = on.iter().map(|&k| c(k)).sum();
-            let expected = on.len() as Real - 1.0 + trial_specimens / specimens as Real;
-            ((q - expected) / trial_specimens).max(0.0)
-        })
-        .fold(0.0, Real::max)
-}
-
-/// For each profile point, the weights of the nodes in a least-squares
-/// line through the origin, y = a u (u the signed distance from the origin
-/// on the axis), fitted to the nodes on the point's side of the origin alone
-/// (an effect need not act alike both ways: softer contacts settle a box,
-/// stiffer ones hardly change it), so that a prediction is
-/// sum_k w_k (node_k - mean). A line, not a curve: every trial is a specimen
-/// of its own, and a more flexible fit through their scatter mimics other
-/// effects' patterns (measured: a quadratic made wall friction explain lower
-/// stone friction on the quick shear box).
-fn smoothing_weights(xs: &[Real], counts: &[usize], origin: Real, points: &[ProfilePoint]) -> Vec<Vec<Real>> {
-    let u: Vec<Real> = xs.iter().map(|x| x - origin).collect();
-    points
-        .iter()
-        .map(|p| {
-            let at = p.x - origin;
-            let side: Vec<usize> = (0..u.len()).filter(|&k| u[k] * at > 0.0).collect();
-            // Least squares weighted by each node's specimens.
-            let sum_sq: Real = side.iter().map(|&k| counts[k] as Real * u[k] * u[k]).sum();
-            let mut w = vec![0.0; xs.len()];
-            if sum_sq > 0.0 {
-                for &k in &side {
-                    w[k] = at * counts[k] as Real * u[k] / sum_sq;
-                }
-            }
-            w
-        })
-        .collect()
 }
 
 /// The model's side of one case: the specimens that make its mean and
@@ -662,32 +602,3 @@ pub fn evaluate(model: &ModelFeatures, reference: &Reference, precisions: &Preci
     CaseStat { baseline_chi2, effects }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// One feature of unit scatter, three nodes a side at u = 1, 2, 3 with
-    /// one specimen each, about a mean of n = 1e9 specimens (so the mean's
-    /// own error vanishes). On a line they leave no residual, so no misfit.
-    /// Bent as y = c u^2 on the right, the line through the origin,
-    /// y = 36 c / 14 u, leaves residuals whose squares sum to 5.4286 c^2
-    /// (by hand): at c = 1/2, 1.357, short of the K - 1 = 2 that scatter
-    /// alone gives, so none; at c = 1, (5.4286 - 2) / 3 = 1.143 specimen
-    /// variances.
-    #[test]
-    fn a_line_misfit_counts_only_the_bend_beyond_the_scatter() {
-        let precision = Matrix::diagonal(&[1.0]);
-        let nodes = |c: Real, bent: bool| -> Vec<(Real, Vec<Real>)> {
-            [-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0]
-                .iter()
-                .map(|&u: &Real| (u, vec![if u > 0.0 && bent { c * u * u } else { c * u.abs() }]))
-                .collect()
-        };
-        let counts = vec![1; 7];
-        let misfit = |n: &[(Real, Vec<Real>)]| line_misfit(n, &counts, 0.0, &[0.0], 1_000_000_000, &precision);
-        assert_eq!(misfit(&nodes(2.0, false)), 0.0);
-        assert_eq!(misfit(&nodes(0.5, true)), 0.0);
-        let bent = misfit(&nodes(1.0, true));
-        assert!((bent - (38.0 / 7.0 - 2.0) / 3.0).abs() < 1e-6, "{bent}");
-    }
-}
