@@ -392,6 +392,20 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             None => (r.family_p < calibration::LEAN_P).then_some(words),
         }
     });
+    let contested = rounds.first().filter(|r| r.winner.is_none()).and_then(|r| {
+        let first = r.ranking.first()?;
+        let supported: Vec<&str> = r.ranking.iter().filter(|e| e.supported).map(|e| e.name.as_str()).collect();
+        match (first.supported, &r.ambiguous_with) {
+            (true, Some(second)) => Some(format!("{} is supported but explains them hardly better than {second}", first.name)),
+            (false, _) if !supported.is_empty() => Some(format!(
+                "{} {} supported but ranked below {} (not supported)",
+                supported.join(", "),
+                if supported.len() == 1 { "is" } else { "are" },
+                first.name
+            )),
+            _ => None,
+        }
+    });
     let settle_words = remedy_sentence(&remedies);
     let (kind, verdict) = verdict::conclude(&verdict::Evidence {
         applied: &applied_words,
@@ -400,6 +414,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         floor,
         nrmse: (nrmse.0, if nrmse.1.is_nan() { nrmse.0 } else { nrmse.1 }),
         lean,
+        contested,
         limits: &limits,
         settle: settle_words,
     });

@@ -32,9 +32,7 @@ pub struct SideFit {
     /// The kernel's width on the axis; None for the line through the origin.
     pub bandwidth: Option<Real>,
     /// How far the fit strays from its trials beyond their scatter, as a
-    /// share of a specimen's variance: the mean over trials of the
-    /// leave-one-out residual's size (r' P r / p) less the variance that
-    /// scatter alone gives it, at least 0.
+    /// share of a specimen's variance (see [`side_misfit`]).
     pub misfit: Real,
 }
 
@@ -111,8 +109,36 @@ fn choose_side(t: &Trials, side: Real) -> SideFit {
         candidates.into_iter().map(|h| (h, leave_one_out(t, &on, h))).collect();
     let best = scored.iter().map(|(_, s)| s).min_by(|a, b| a.score.total_cmp(&b.score)).expect("candidates");
     let limit = best.score + best.standard_error;
-    let (bandwidth, chosen) = scored.iter().find(|(_, s)| s.score <= limit).expect("the best is within its own limit");
-    SideFit { side, bandwidth: *bandwidth, misfit: chosen.excess }
+    let (bandwidth, _) = scored.iter().find(|(_, s)| s.score <= limit).expect("the best is within its own limit");
+    SideFit { side, bandwidth: *bandwidth, misfit: side_misfit(t, &on, *bandwidth) }
+}
+
+/// How far a side's fit strays from its trials beyond their scatter, as a
+/// share of a specimen's variance: with residuals r_k of the fit through
+/// all of them (K trials of c_k specimens), sum_k c_k r_k' P r_k / p less
+/// what scatter alone gives it, sum_k c_k ((1 - w_kk)^2 / c_k +
+/// sum_{j != k} w_kj^2 / c_j) (K - 1 for the line), spread over the side's
+/// specimens, at least 0. In-sample, not left-one-out: leaving out the
+/// end trial makes any fit extrapolate, which says little of how it
+/// predicts within the range.
+fn side_misfit(t: &Trials, on: &[usize], bandwidth: Option<Real>) -> Real {
+    let p = t.mean.len() as Real;
+    let u: Vec<Real> = on.iter().map(|&j| t.xs[j] - t.origin).collect();
+    let c: Vec<Real> = on.iter().map(|&j| t.counts[j] as Real).collect();
+    let (mut observed, mut expected) = (0.0, 0.0);
+    for (a, &k) in on.iter().enumerate() {
+        let w = weights_at(u[a], &u, &c, t.specimens, bandwidth);
+        let residual: Vec<Real> = (0..t.mean.len())
+            .map(|i| {
+                let fitted: Real = on.iter().zip(&w).map(|(&j, wj)| wj * (t.features[j][i] - t.mean[i])).sum();
+                t.features[k][i] - t.mean[i] - fitted
+            })
+            .collect();
+        observed += c[a] * t.precision.quadratic(&residual) / p;
+        let others: Real = (0..on.len()).filter(|&b| b != a).map(|b| w[b] * w[b] / c[b]).sum();
+        expected += c[a] * ((1.0 - w[a]).powi(2) / c[a] + others);
+    }
+    ((observed - expected) / c.iter().sum::<Real>()).max(0.0)
 }
 
 /// How well a fit predicts each trial of a side from the others.
@@ -122,16 +148,12 @@ struct LeaveOneOut {
     score: Real,
     /// That sum's standard error (from its terms' spread).
     standard_error: Real,
-    /// Mean over trials of the residual's size less its scatter variance,
-    /// at least 0 (in specimen variances).
-    excess: Real,
 }
 
 fn leave_one_out(t: &Trials, on: &[usize], bandwidth: Option<Real>) -> LeaveOneOut {
     let p = t.mean.len() as Real;
     let n = t.specimens as Real;
     let mut ratios = Vec::new();
-    let mut excess = 0.0;
     for &k in on {
         let others: Vec<usize> = on.iter().copied().filter(|&j| j != k).collect();
         let u: Vec<Real> = others.iter().map(|&j| t.xs[j] - t.origin).collect();
@@ -149,13 +171,12 @@ fn leave_one_out(t: &Trials, on: &[usize], bandwidth: Option<Real>) -> LeaveOneO
             + w.iter().zip(&c).map(|(wj, cj)| wj * wj / cj).sum::<Real>();
         let size = t.precision.quadratic(&residual) / p;
         ratios.push(size / variance);
-        excess += size - variance;
     }
     let count = ratios.len() as Real;
     let score: Real = ratios.iter().sum();
     let mean = score / count;
     let spread = (ratios.iter().map(|r| (r - mean).powi(2)).sum::<Real>() / (count - 1.0).max(1.0)).sqrt();
-    LeaveOneOut { score, standard_error: spread * count.sqrt(), excess: (excess / count).max(0.0) }
+    LeaveOneOut { score, standard_error: spread * count.sqrt() }
 }
 
 /// The weights of points at `u` (with `c` specimens each, one side of the
@@ -217,9 +238,9 @@ mod tests {
     }
 
     /// A straight response keeps the line on both sides and leaves no
-    /// misfit (exact: the line reproduces every left-out trial; the excess
-    /// is clipped at 0 since scatter alone would give each residual a
-    /// variance of about one specimen's).
+    /// misfit (exact: the line reproduces every trial; the excess is
+    /// clipped at 0 since scatter alone would give the residuals K - 1
+    /// specimen variances).
     #[test]
     fn a_straight_response_keeps_the_line() {
         let (xs, f) = trials(|u| 2.0 * u);
@@ -246,6 +267,35 @@ mod tests {
         let w = &s.weights(&xs, &vec![1; xs.len()], &[at])[0];
         let predicted: Real = w.iter().zip(&f).map(|(w, f)| w * f[0]).sum();
         assert!((predicted - curve(at)).abs() < 0.1 * curve(at), "{predicted} against {}", curve(at));
+    }
+
+    /// The line's misfit, three trials at u = 1, 2, 3 bent as y = c u^2:
+    /// the line through the origin, y = 36 c / 14 u, leaves residuals whose
+    /// squares sum to 38/7 c^2 (by hand); scatter alone gives K - 1 = 2, so
+    /// at c = 1/2 (1.357) none, at c = 1 (38/7 - 2) / 3 = 1.143 specimen
+    /// variances; a straight side leaves none.
+    #[test]
+    fn the_line_misfit_counts_only_the_bend_beyond_the_scatter() {
+        let precision = Matrix::diagonal(&[1.0]);
+        let xs = [0.0, 1.0, 2.0, 3.0];
+        let misfit = |y: &dyn Fn(Real) -> Real| {
+            let f: Vec<Vec<Real>> = xs.iter().map(|&u| vec![y(u)]).collect();
+            let refs: Vec<&[Real]> = f.iter().map(|v| v.as_slice()).collect();
+            let t = Trials {
+                xs: &xs,
+                features: &refs,
+                counts: &[1, 1, 1, 1],
+                origin: 0.0,
+                mean: &[0.0],
+                specimens: 1_000_000_000,
+                precision: &precision,
+            };
+            side_misfit(&t, &[1, 2, 3], None)
+        };
+        assert_eq!(misfit(&|u| 2.0 * u), 0.0);
+        assert_eq!(misfit(&|u| 0.5 * u * u), 0.0);
+        let bent = misfit(&|u| u * u);
+        assert!((bent - (38.0 / 7.0 - 2.0) / 3.0).abs() < 1e-6, "{bent}");
     }
 
     /// The local weights at a trial's own coordinate, with the trial among

@@ -6,7 +6,10 @@
 //!   the measured curve) than without it: a verdict does not contradict the
 //!   curves on the page;
 //! - where nothing is supported but the data lie beyond the floor, the data
-//!   carry something the registry lacks ("unexplained");
+//!   carry something the registry lacks ("unexplained"); but where an
+//!   effect is supported and not the first ranked (or the first is too
+//!   close to the second to tell), the registry may well hold the cause and
+//!   the data cannot say which: "cannot tell", naming them;
 //! - where nothing is supported and the data lean to an effect (its support
 //!   above what most correct models reach), or the rig cannot detect an
 //!   effect within half its plausible range, the verdict is "cannot tell",
@@ -54,6 +57,9 @@ pub struct Evidence<'a> {
     /// Round 1's first-ranked effect where the data lean to it: its name,
     /// strength and interval in words.
     pub lean: Option<String>,
+    /// Where round 1 found no winner although effects are supported (below
+    /// the first ranked, or too close to the second): those effects in words.
+    pub contested: Option<String>,
     pub limits: &'a [EffectPower],
     /// What would settle a "cannot tell", in words.
     pub settle: Option<String>,
@@ -93,6 +99,17 @@ pub fn conclude(e: &Evidence) -> (Kind, String) {
             )
         };
     }
+    let settle = e.settle.as_ref().map_or(String::new(), |s| format!("; {s}"));
+    if let (true, Some(contested)) = (e.baseline_misfit > e.floor, &e.contested) {
+        return (
+            Kind::CannotTell,
+            format!(
+                "cannot tell: the misfit {:.3} is above the floor {:.3}, and {contested}, but no one effect is \
+                 both ranked first and supported: the data cannot tell which of them is missing{settle}",
+                e.baseline_misfit, e.floor
+            ),
+        );
+    }
     if e.baseline_misfit > e.floor {
         return (
             Kind::Unexplained,
@@ -116,7 +133,6 @@ pub fn conclude(e: &Evidence) -> (Kind, String) {
             }
         })
         .collect();
-    let settle = e.settle.as_ref().map_or(String::new(), |s| format!("; {s}"));
     if let Some(lean) = &e.lean {
         return (
             Kind::CannotTell,
@@ -172,6 +188,7 @@ mod tests {
             floor: 2.0,
             nrmse: (0.30, 0.20),
             lean: None,
+            contested: None,
             limits,
             settle: None,
         }
@@ -212,5 +229,25 @@ mod tests {
         let mut beyond = evidence(&[], &strong);
         beyond.baseline_misfit = 3.0;
         assert_eq!(conclude(&beyond).0, Kind::Unexplained);
+    }
+
+    /// Data beyond the floor with an effect supported but ranked below an
+    /// unsupported one: the registry may hold the cause, so the verdict is
+    /// "cannot tell" naming it, not "unexplained" (stop 22: cyclic boxes
+    /// with wall friction 0.047 ranked wall friction first, unsupported,
+    /// and stone friction second, supported, and were called unexplained).
+    #[test]
+    fn a_supported_effect_below_the_first_is_cannot_tell_not_unexplained() {
+        let strong = limits(Some(0.2));
+        let mut e = evidence(&[], &strong);
+        e.baseline_misfit = 6.4;
+        e.contested = Some("interparticle_friction is supported but ranked below boundary_friction".into());
+        e.settle = Some("3 lab repeats".into());
+        let (kind, words) = conclude(&e);
+        assert_eq!(kind, Kind::CannotTell, "{words}");
+        assert!(words.contains("interparticle_friction") && words.contains("3 lab repeats"), "{words}");
+        e.baseline_misfit = 1.2;
+        e.contested = None;
+        assert_eq!(conclude(&e).0, Kind::Agrees);
     }
 }
