@@ -503,7 +503,7 @@ fn lower_bound(shift: &[Real], cov: &Matrix, error: Real) -> Vec<Real> {
 
 /// How far effect `e`'s predicted shift at `reach` (of its side's end) may
 /// stray from the true mean shift, as a share of a specimen's variance: the
-/// family's error (a what-if run's drift, a fitted line's scatter and
+/// family's error (a what-if run's drift, a smoothed fit's scatter and
 /// misfit) plus how the shift varies between specimens (its interaction,
 /// measured at the end and grown as the reach squared).
 fn prediction_error_share(e: &EffectFeatures, specimens: usize, scatter: &[Real], reach: Real) -> Real {

@@ -308,9 +308,6 @@ impl ModelFeatures {
                         .map(|w| w.iter().zip(&counts).map(|(v, c)| v * v / *c as Real).sum::<Real>())
                         .fold(0.0, Real::max);
                     let local = smoother.sides().iter().any(|s| s.bandwidth.is_some());
-                    if std::env::var("BALLAST_DEBUG_SMOOTHER").is_ok() {
-                        eprintln!("DEBUG {} {:?} spread {spread} misfit {} xs {:?} counts {:?}", e.name, smoother.sides(), smoother.misfit(), xs, counts);
-                    }
                     family = Family::Smoothed { factor: 1.0 / n + spread + smoother.misfit(), local };
                 }
                 // A smoothed effect's specimens already carry how its shift
