@@ -57,6 +57,17 @@ impl Family {
         }
     }
 
+    /// How many specimens' departures from the effect's mean shift (its
+    /// interaction) a comparison with the lab carries: the lab's, and the
+    /// trial's where one specimen's run makes the prediction; a smoothed
+    /// prediction is a mean shift.
+    pub fn shift_departures(self) -> Real {
+        match self {
+            Family::Smoothed { .. } => 1.0,
+            Family::Corrected { .. } | Family::AsIs => 2.0,
+        }
+    }
+
     /// The prediction's variance as a share of a specimen's, for `n` specimens.
     fn factor(self, n: Real) -> Real {
         match self {
@@ -87,11 +98,14 @@ pub struct EffectFeatures {
     /// features minus that specimen's at "off").
     pub reference_shift: Option<Vec<Real>>,
     /// How the effect's shift varies between specimens, per feature: the
-    /// variance of one specimen's shift about the baseline's at the end
-    /// strengths (they also ran on other specimens), half the mean square of
-    /// their differences; empty where not measured (trials on specimens of
-    /// their own carry it already). It adds to the covariance of every
-    /// prediction of the effect, as large as at the end of its range.
+    /// variance of one specimen's shift about the mean shift, measured at
+    /// the end strengths (they also ran on other specimens): for trials on
+    /// the baseline's specimen, half the mean square of the differences of
+    /// their shifts; for smoothed trials, how far the specimens prepared
+    /// under the effect scatter beyond those at "off" ([`excess_scatter`]);
+    /// empty where not measured. It adds to the covariance of every
+    /// prediction of the effect ([`Family::shift_departures`] times), as
+    /// large as at the end of its range.
     pub interaction: Vec<Real>,
     /// Why some trials failed.
     pub failures: Vec<String>,
@@ -271,10 +285,16 @@ impl ModelFeatures {
                 // strengths also ran on other seeds, each a specimen prepared
                 // under it like the trial's, and their mean is the node.
                 let mut counts = vec![1usize; nodes.len()];
+                // The specimens prepared under the effect at each end strength.
+                let mut under: Vec<(usize, Vec<Vec<Real>>)> = Vec::new();
                 if smoothed {
                     for (strength, _, run) in &e.spread {
                         let x = e.axis.to(*strength);
                         if let (Some(k), Some(f)) = (nodes.iter().position(|(nx, _)| *nx == x), features(run)) {
+                            match under.iter_mut().find(|(node, _)| *node == k) {
+                                Some((_, rows)) => rows.push(f.clone()),
+                                None => under.push((k, vec![nodes[k].1.clone(), f.clone()])),
+                            }
                             let c = counts[k] as Real;
                             for (v, new) in nodes[k].1.iter_mut().zip(&f) {
                                 *v = (*v * c + new) / (c + 1.0);
@@ -310,10 +330,12 @@ impl ModelFeatures {
                     let local = smoother.sides().iter().any(|s| s.bandwidth.is_some());
                     family = Family::Smoothed { factor: 1.0 / n + spread + smoother.misfit(), local };
                 }
-                // A smoothed effect's specimens already carry how its shift
-                // varies from one to the next.
-                let interaction =
-                    if smoothed { Vec::new() } else { interaction_of(e, &nodes, &current, specimens, &features) };
+                let interaction = if smoothed {
+                    let rows: Vec<&[Vec<Real>]> = under.iter().map(|(_, rows)| rows.as_slice()).collect();
+                    excess_scatter(&rows, &cov.diag())
+                } else {
+                    interaction_of(e, &nodes, &current, specimens, &features)
+                };
                 EffectFeatures {
                     name: e.name.to_string(),
                     axis: e.axis,
@@ -330,6 +352,34 @@ impl ModelFeatures {
             .collect();
         Ok(ModelFeatures { current, specimens: spec_features, samples, effects, drift, shrinkage })
     }
+}
+
+/// How a smoothed effect's shift varies between specimens: per feature, how
+/// far the specimens prepared under it at an end strength (its trial and the
+/// extra seeds) scatter beyond the specimens at "off" (their variance less
+/// `scatter`, at least 0; the larger over the end strengths; empty where no
+/// end strength ran on more than one specimen). A specimen's response to an
+/// effect varies too, and where the effect makes specimens scatter more than
+/// at "off" the baseline's scatter understates a lab's: measured on the push
+/// test, peak force at rolling resistance 0 scatters with sd ~0.7 kN (four
+/// specimens) against ~0.12 kN at 0.3, and labs at 0.047 peaked anywhere
+/// from 0.8 to 2.6 kN, so limits simulated with the baseline's scatter were
+/// detected in 5 of 8 cases at or beyond them (stop 22's benchmark).
+fn excess_scatter(groups: &[&[Vec<Real>]], scatter: &[Real]) -> Vec<Real> {
+    let mut out: Vec<Real> = Vec::new();
+    for rows in groups.iter().filter(|r| r.len() >= 2) {
+        let refs: Vec<&[Real]> = rows.iter().map(|r| r.as_slice()).collect();
+        let mean = mean_of(&refs);
+        let m = rows.len() as Real;
+        if out.is_empty() {
+            out = vec![0.0; mean.len()];
+        }
+        for i in 0..mean.len() {
+            let variance = rows.iter().map(|r| (r[i] - mean[i]).powi(2)).sum::<Real>() / (m - 1.0);
+            out[i] = out[i].max(variance - scatter[i]);
+        }
+    }
+    out
 }
 
 /// How an effect's shift varies between specimens (see
@@ -436,16 +486,16 @@ impl Precisions {
             lab_cov = lab_cov.combine(1.0, extra, 1.0);
         }
         let n = (reference.n + lab.extra_model_specimens) as Real;
-        let with = |factor: Real, interaction: &[Real]| {
-            // The lab's shift and the baseline's each depart from the
-            // effect's mean shift: twice one specimen's interaction.
+        let with = |factor: Real, interaction: &[Real], departures: Real| {
+            // The lab's shift (and a trial's, where one makes the
+            // prediction) departs from the effect's mean shift.
             let mut c = s.combine(factor, &lab_cov, 1.0);
             for (i, v) in interaction.iter().enumerate() {
-                c[(i, i)] += 2.0 * v * lab.specimen_factor;
+                c[(i, i)] += departures * v * lab.specimen_factor;
             }
             c.inverse_spd_with_log_det()
         };
-        let base = with(1.0 / n, &[]);
+        let base = with(1.0 / n, &[], 0.0);
         let mut effects: Vec<(Matrix, Real)> = Vec::new();
         for (k, e) in model.effects.iter().enumerate() {
             // Effects of one family without an interaction share a matrix.
@@ -454,7 +504,7 @@ impl Precisions {
                 .position(|o| o.family == e.family && o.interaction.is_empty() && e.interaction.is_empty());
             effects.push(match twin {
                 Some(j) => effects[j].clone(),
-                None => with(e.family.factor(n), &e.interaction),
+                None => with(e.family.factor(n), &e.interaction, e.family.shift_departures()),
             });
         }
         Precisions { base, effects }
