@@ -652,3 +652,22 @@ pub fn evaluate(model: &ModelFeatures, reference: &Reference, precisions: &Preci
     CaseStat { baseline_chi2, effects }
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Specimens under an effect at two end strengths: values 1, 3 (sample
+    /// variance 2) and 0, 4 (variance 8) against a scatter of 3 at "off"
+    /// leave an excess of 5, the larger; a group of one specimen says
+    /// nothing, and a scatter smaller than at "off" is no excess.
+    #[test]
+    fn excess_scatter_is_the_variance_beyond_the_specimens_at_off() {
+        let a = vec![vec![1.0, 0.0], vec![3.0, 0.1]];
+        let b = vec![vec![0.0, 0.0], vec![4.0, 0.1]];
+        let single = vec![vec![100.0, 100.0]];
+        let v = excess_scatter(&[&a, &b, &single], &[3.0, 1.0]);
+        assert!((v[0] - 5.0).abs() < 1e-12 && v[1] == 0.0, "{v:?}");
+        assert!(excess_scatter(&[&single], &[1.0, 1.0]).is_empty());
+    }
+}
