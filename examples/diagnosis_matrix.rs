@@ -162,7 +162,10 @@ fn main() -> anyhow::Result<()> {
     let cache = args.out.join("cache");
     std::fs::create_dir_all(&args.out)?;
     let mut log = std::fs::File::create(args.out.join("cases.tsv"))?;
-    writeln!(log, "rig\tcase\tseed\tnoise\tsubset\tthin\town_limit\tkind\tfirst\tsupported\tinterval\tfloor\tseconds\tverdict")?;
+    writeln!(
+        log,
+        "rig\tcase\tseed\tnoise\tsubset\tthin\town_limit\tkind\tfirst\tsupported\tinterval\tfloor\tseconds\tverdict"
+    )?;
     let mut summary = String::new();
     let started = Instant::now();
     for rig in RIGS.iter().filter(|r| args.rigs.iter().any(|n| n == r.name)) {

@@ -1,6 +1,7 @@
 //! The `ballast` command line: a thin layer over the library.
 
-use ballast::run::{RunOptions, run};
+use ballast::replay::CheckpointEvery;
+use ballast::run::{Interrupted, RunOptions, run};
 use ballast::scenario;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
@@ -124,6 +125,9 @@ struct RunArgs {
     /// Also write checkpoint_<STEP>.bin after this step.
     #[arg(long, value_name = "STEP")]
     checkpoint_at_step: Option<u64>,
+    /// Keep checkpoint_latest.bin up to date every so many steps (50000) or so much wall time (30s, 10m, 2h), to --resume after a crash.
+    #[arg(long, value_name = "INTERVAL")]
+    checkpoint_every: Option<String>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -182,24 +186,52 @@ fn main() -> ExitCode {
 
 /// `ballast run`: the results as JSON and where they are.
 fn run_scenario(args: RunArgs) -> anyhow::Result<String> {
+    let checkpoint_every = args.checkpoint_every.as_deref().map(CheckpointEvery::parse).transpose()?;
     let loaded = scenario::load(&args.scenario, &args.overrides)?;
-    let out = args.out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.scenario.simulation.name));
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&loaded.scenario.simulation.name));
     let options = RunOptions {
-        out,
+        out: out.clone(),
         overwrite: args.overwrite,
         threads: args.threads,
-        resume: args.resume,
+        resume: args.resume.clone(),
         checkpoint_at_step: args.checkpoint_at_step,
+        checkpoint_every,
+        stop_on_signal: true,
         progress: !args.quiet,
         print_warnings: true,
         records_only: false,
     };
-    let outcome = run(&loaded, &options)?;
+    let outcome = run(&loaded, &options).map_err(|e| match e.downcast_ref::<Interrupted>() {
+        Some(stopped) => {
+            let hint = resume_command(&args, &out, &stopped.checkpoint);
+            anyhow::anyhow!("{stopped}\nresume the run with:\n  {hint}")
+        }
+        None => e,
+    })?;
     Ok(format!(
         "{}\nresults in {}",
         serde_json::to_string_pretty(&outcome.summary["results"]).unwrap_or_default(),
         outcome.out.display()
     ))
+}
+
+/// The `ballast run` command that continues an interrupted run in its folder.
+fn resume_command(args: &RunArgs, out: &std::path::Path, checkpoint: &std::path::Path) -> String {
+    let quote =
+        |s: &str| if s.contains([' ', '"', '\'']) { format!("'{}'", s.replace('\'', "'\\''")) } else { s.to_string() };
+    let mut words = vec!["ballast".to_string(), "run".into(), quote(&args.scenario.to_string_lossy())];
+    for set in &args.overrides {
+        words.extend(["--set".into(), quote(set)]);
+    }
+    words.extend(["--out".into(), quote(&out.to_string_lossy())]);
+    if let Some(every) = &args.checkpoint_every {
+        words.extend(["--checkpoint-every".into(), quote(every)]);
+    }
+    if args.threads > 0 {
+        words.extend(["--threads".into(), args.threads.to_string()]);
+    }
+    words.extend(["--resume".into(), quote(&checkpoint.to_string_lossy())]);
+    words.join(" ")
 }
 
 fn bench(

@@ -6,7 +6,7 @@
 use crate::output::channel::Channel;
 use crate::output::series::{Series, SeriesWriter};
 use crate::output::{plot, summary, vtk};
-use crate::replay::{Checkpoint, CheckpointView, Schedule, state_hash};
+use crate::replay::{Checkpoint, CheckpointEvery, CheckpointView, Schedule, state_hash, stop_signal};
 use crate::rig::Rig;
 use crate::scenario::{self, LoadedScenario, spec_of_template};
 use crate::world::World;
@@ -27,6 +27,13 @@ pub struct RunOptions {
     pub resume: Option<PathBuf>,
     /// Also write `checkpoint_<step>.bin` after this step.
     pub checkpoint_at_step: Option<u64>,
+    /// Keep [`LATEST_CHECKPOINT`] up to date this often, to resume from
+    /// after a crash.
+    pub checkpoint_every: Option<CheckpointEvery>,
+    /// Stop at the next step on SIGINT or SIGTERM, with a checkpoint
+    /// ([`Interrupted`]). Only a process that runs one run asks for this
+    /// (`ballast run`): a handler belongs to the whole process.
+    pub stop_on_signal: bool,
     /// Draw a progress bar.
     pub progress: bool,
     /// Print the warnings to stderr as well as into summary.json (the CLI
@@ -38,6 +45,34 @@ pub struct RunOptions {
     /// for the many runs of a diagnosis.
     pub records_only: bool,
 }
+
+/// The checkpoint that `checkpoint_every` and a stop signal write, in the
+/// output folder: resuming it into the same folder continues series.csv.
+pub const LATEST_CHECKPOINT: &str = "checkpoint_latest.bin";
+
+/// A run stopped by a signal, after writing its checkpoint.
+#[derive(Debug, Clone)]
+pub struct Interrupted {
+    pub signal: &'static str,
+    pub step: u64,
+    pub time: f64,
+    pub checkpoint: PathBuf,
+}
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "stopped by {} at step {} (t = {} s); checkpoint written to {}",
+            self.signal,
+            self.step,
+            self.time,
+            self.checkpoint.display()
+        )
+    }
+}
+
+impl std::error::Error for Interrupted {}
 
 /// What a finished run produced.
 #[derive(Debug, Clone)]
@@ -73,7 +108,20 @@ fn run_in(pool: &rayon::ThreadPool, loaded: &LoadedScenario, options: &RunOption
 
     let mut channels = vec![Channel::new("time", "s")];
     channels.extend(rig.channels());
-    let mut series = SeriesWriter::create(options.out.join("series.csv"), channels)?;
+    // A checkpoint resumed into the folder of the run that wrote it
+    // continues that run's series; elsewhere (a specimen continued under
+    // other laws) the series starts afresh.
+    let series_path = options.out.join("series.csv");
+    let mut series = if options.resume.is_some() && series_path.exists() {
+        SeriesWriter::resume(&series_path, &channels, schedule.series_rows)?
+    } else {
+        schedule.series_rows = 0;
+        SeriesWriter::create(&series_path, &channels)?
+    };
+    if options.stop_on_signal {
+        stop_signal::install();
+    }
+    let mut last_checkpoint = Instant::now();
     let total_steps = ((duration - world.time) / world.dt).ceil().max(0.0) as u64;
     let bar = progress_bar(options.progress, total_steps);
     let start_step = world.step_count;
@@ -87,6 +135,7 @@ fn run_in(pool: &rayon::ThreadPool, loaded: &LoadedScenario, options: &RunOption
                     let mut row = vec![world.time];
                     row.extend(values);
                     series.write_row(&row)?;
+                    schedule.series_rows += 1;
                 }
                 schedule.next_sample += sample_interval;
                 if rig.done(&world) {
@@ -115,6 +164,24 @@ fn run_in(pool: &rayon::ThreadPool, loaded: &LoadedScenario, options: &RunOption
                 let path = options.out.join(format!("checkpoint_{}.bin", world.step_count));
                 checkpoint(loaded, &world, &rig, &schedule).save(&path)?;
             }
+            let due = match options.checkpoint_every {
+                Some(CheckpointEvery::Steps(n)) => world.step_count % n == 0,
+                // The clock is read every 64 steps: a step is far shorter than any interval.
+                Some(CheckpointEvery::Wall(every)) => world.step_count % 64 == 0 && last_checkpoint.elapsed() >= every,
+                None => false,
+            };
+            let signal = if options.stop_on_signal { stop_signal::received() } else { None };
+            if due || signal.is_some() {
+                let path = options.out.join(LATEST_CHECKPOINT);
+                checkpoint(loaded, &world, &rig, &schedule).save(&path)?;
+                last_checkpoint = Instant::now();
+                if let Some(signal) = signal {
+                    bar.abandon();
+                    return Err(
+                        Interrupted { signal, step: world.step_count, time: world.time, checkpoint: path }.into()
+                    );
+                }
+            }
             if world.step_count % 256 == 0 {
                 bar.set_position(world.step_count - start_step);
             }
@@ -127,6 +194,7 @@ fn run_in(pool: &rayon::ThreadPool, loaded: &LoadedScenario, options: &RunOption
         let mut row = vec![world.time];
         row.extend(values);
         series.write_row(&row)?;
+        schedule.series_rows += 1;
     }
     if status == "completed" && !matches!(rig, Rig::Settle(_)) {
         status = "time limit reached before the test finished (raise simulation.duration)";
@@ -259,7 +327,7 @@ fn prepare_output(out: &Path, overwrite: bool, snapshots: bool) -> anyhow::Resul
         );
     }
     if overwrite && out.exists() {
-        for name in ["series.csv", "summary.json", "checkpoint.bin"] {
+        for name in ["series.csv", "summary.json", "checkpoint.bin", LATEST_CHECKPOINT] {
             let _ = std::fs::remove_file(out.join(name));
         }
         let _ = std::fs::remove_dir_all(out.join("vtk"));

@@ -16,7 +16,8 @@
 //! - Input: `scenario_errors`, `rig_input_errors`, `cli_exit_codes`; fuzzing
 //!   of the readers (`fuzz_scenario`, `fuzz_measured`, `fuzz_stl`, with
 //!   proptest: `PROPTEST_CASES=20000` for a long run).
-//! - Output and replay: `output_series`, `determinism_and_replay`.
+//! - Output and replay: `output_series`, `determinism_and_replay`,
+//!   `fault_tolerant_runs` (checkpoints, kills, signals).
 //! - Rigs: `direct_shear`, `push_test`, `cyclic_box`, `calibration`.
 //! - Comparison and diagnosis: `compare_metrics`, `compare_measured`,
 //!   `compare_rigs`, `diagnose`.
@@ -35,6 +36,7 @@ mod cyclic_box;
 mod determinism_and_replay;
 mod diagnose;
 mod direct_shear;
+mod fault_tolerant_runs;
 mod fuzz_measured;
 mod fuzz_scenario;
 mod fuzz_stl;

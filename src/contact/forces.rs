@@ -15,7 +15,7 @@ use crate::world::stones::Stones;
 use crate::world::structures::SurfaceFrame;
 
 /// What sensors see of one candidate contact (zero while apart).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactResult {
     /// Normal force, N.
     pub normal_force: Real,
@@ -270,10 +270,13 @@ fn ball_ball_contact(
     ))
 }
 
-/// Per ball–surface candidate: what it measured and what it exerts.
-#[derive(Default)]
+/// Per ball–surface candidate: what it measured and what it exerts. The
+/// results are kept in checkpoints (the servos and sensors read the last
+/// pass's before the next step); the forces are summed within the pass.
+#[derive(Default, serde::Serialize, serde::Deserialize)]
 pub struct SurfaceOutput {
     pub results: Vec<ContactResult>,
+    #[serde(skip)]
     pub forces: Vec<PairForce>,
 }
 

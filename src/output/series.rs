@@ -28,6 +28,40 @@ impl SeriesWriter {
         Ok(SeriesWriter { csv, width: columns.len() })
     }
 
+    /// Continues the series at `path` after its first `rows` rows (a run
+    /// resumed from a checkpoint taken then): later rows, which the
+    /// interrupted run wrote after its checkpoint, are cut off, so the rows
+    /// the resumed run appends are neither doubled nor missing. The header
+    /// must be `channels`'.
+    pub fn resume(path: impl AsRef<Path>, channels: impl AsRef<[Channel]>, rows: u64) -> io::Result<Self> {
+        let path = path.as_ref();
+        let columns: Vec<String> = channels.as_ref().iter().map(Channel::column).collect();
+        let bytes = std::fs::read(path)?;
+        let invalid = |why: String| io::Error::new(io::ErrorKind::InvalidData, format!("{}: {why}", path.display()));
+        // Byte offsets just past each line end: the header's, then each row's.
+        let ends: Vec<usize> = bytes.iter().enumerate().filter(|(_, b)| **b == b'\n').map(|(k, _)| k + 1).collect();
+        let header_end = *ends.first().ok_or_else(|| invalid("has no header line".into()))?;
+        let header = String::from_utf8_lossy(&bytes[..header_end]);
+        if header.trim_end() != columns.join(",") {
+            return Err(invalid(format!(
+                "its columns ({}) are not this run's ({}): resume into another --out",
+                header.trim_end(),
+                columns.join(",")
+            )));
+        }
+        let Some(&keep) = ends.get(rows as usize) else {
+            return Err(invalid(format!(
+                "holds {} complete rows, but the checkpoint was taken after row {rows}: resume into another --out",
+                ends.len() - 1
+            )));
+        };
+        let file = std::fs::OpenOptions::new().write(true).open(path)?;
+        file.set_len(keep as u64)?;
+        drop(file);
+        let file = std::fs::OpenOptions::new().append(true).open(path)?;
+        Ok(SeriesWriter { csv: csv::WriterBuilder::new().has_headers(false).from_writer(file), width: columns.len() })
+    }
+
     /// Appends one row, one value per channel. Every row reaches the file
     /// before this returns, so a run that crashes or blows up keeps all rows
     /// written until then (the process's buffers die with it; the OS's do not).

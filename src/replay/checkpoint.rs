@@ -6,8 +6,10 @@ use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// File signature and format version.
-const MAGIC: &[u8; 12] = b"BALLASTCKPT\x04";
+/// File signature and format version (5: the schedule counts the series
+/// rows written, so a resumed run continues its series.csv exactly; the
+/// world keeps its last contact results, which servos read).
+const MAGIC: &[u8; 12] = b"BALLASTCKPT\x05";
 
 /// A checkpoint as read back.
 #[derive(Deserialize)]
@@ -30,24 +32,33 @@ pub struct CheckpointView<'a, R> {
     pub schedule: Schedule,
 }
 
-/// The runner's schedule: when the next sample and snapshot are due.
+/// The runner's schedule: when the next sample and snapshot are due, and
+/// how many rows series.csv held when the checkpoint was taken.
 #[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 pub struct Schedule {
     pub next_sample: f64,
     pub next_snapshot: f64,
     pub snapshots: u64,
+    pub series_rows: u64,
 }
 
 impl<R: Serialize> CheckpointView<'_, R> {
-    /// Writes atomically: a temporary file in the same folder, then a rename,
-    /// so an interrupted write never replaces a good checkpoint.
+    /// Writes atomically: a temporary file in the same folder, synced to
+    /// disk, then a rename, so an interrupted write (a kill, a lost node)
+    /// never replaces a good checkpoint with part of one.
     pub fn save(&self, path: &Path) -> anyhow::Result<()> {
+        use std::io::Write;
         let mut bytes = MAGIC.to_vec();
         bytes.extend(postcard::to_stdvec(self)?);
         let tmp = path.with_extension("tmp");
-        std::fs::write(&tmp, &bytes)
-            .map_err(|e| anyhow::anyhow!("{}: cannot write the checkpoint: {e}", tmp.display()))?;
-        std::fs::rename(&tmp, path)?;
+        let write = || -> std::io::Result<()> {
+            let mut file = std::fs::File::create(&tmp)?;
+            file.write_all(&bytes)?;
+            file.sync_all()
+        };
+        write().map_err(|e| anyhow::anyhow!("{}: cannot write the checkpoint: {e}", tmp.display()))?;
+        std::fs::rename(&tmp, path)
+            .map_err(|e| anyhow::anyhow!("{}: cannot move the checkpoint into place: {e}", path.display()))?;
         Ok(())
     }
 }
@@ -62,7 +73,10 @@ impl<R: for<'de> Deserialize<'de>> Checkpoint<R> {
                 path.display()
             );
         }
-        postcard::from_bytes(&bytes[MAGIC.len()..])
-            .map_err(|e| anyhow::anyhow!("{}: the checkpoint is damaged or from another version: {e}", path.display()))
+        let mut checkpoint: Self = postcard::from_bytes(&bytes[MAGIC.len()..]).map_err(|e| {
+            anyhow::anyhow!("{}: the checkpoint is damaged or from another version: {e}", path.display())
+        })?;
+        checkpoint.world.restore_after_load();
+        Ok(checkpoint)
     }
 }

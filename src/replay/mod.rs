@@ -1,10 +1,14 @@
 //! Deterministic replay: a hash of the full dynamic state, and checkpoints a
-//! run can be resumed from bit for bit.
+//! run can be resumed from bit for bit (written when asked, periodically,
+//! and when a stop signal arrives).
 
 pub mod checkpoint;
+pub mod checkpoint_every;
 pub mod state_hash;
+pub mod stop_signal;
 
 pub use checkpoint::{Checkpoint, CheckpointView, Schedule};
+pub use checkpoint_every::CheckpointEvery;
 pub use state_hash::{packing_hash, state_hash};
 
 /// The packing hash of the world a checkpoint holds (see [`packing_hash`]):

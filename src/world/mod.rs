@@ -60,9 +60,10 @@ pub struct World {
     contacts_stale: bool,
     /// Balls plus pairs from which steps run in parallel (`PARALLEL_WORK`).
     pub parallel_work: usize,
-    #[serde(skip)]
+    /// The last force pass's contact results, which rigs read (sensors,
+    /// servo gains) before the next step: kept in checkpoints, so a run
+    /// resumed mid-test drives and samples as the unbroken run does.
     pair_results: Vec<ContactResult>,
-    #[serde(skip)]
     surface_output: forces::SurfaceOutput,
     /// Per-ball sums of the bond forces.
     #[serde(skip)]
@@ -106,6 +107,12 @@ impl World {
             frames: Vec::new(),
             team: Team::default(),
         }
+    }
+
+    /// After a checkpoint is read: the surfaces as the last force pass saw
+    /// them (the structures have not moved since), which are not stored.
+    pub fn restore_after_load(&mut self) {
+        self.frames = self.structures.frames();
     }
 
     /// Adds a shape template and returns its index.
