@@ -76,6 +76,11 @@ enum Command {
         #[arg(long, default_value = "out/cache")]
         cache: PathBuf,
     },
+    /// List the run cache (entries, sizes, total) or prune it.
+    Cache {
+        #[command(subcommand)]
+        action: CacheAction,
+    },
     /// Run a peer benchmark scenario (../shared/peers) and print its figures
     /// as a `RESULT key=value ...` line, as the peer scripts do.
     Bench {
@@ -99,6 +104,27 @@ enum Command {
         /// Clump template file.
         #[arg(long, default_value = "assets/clumps/tetra10.txt")]
         template: PathBuf,
+    },
+}
+
+/// `ballast cache`'s actions.
+#[derive(Subcommand)]
+enum CacheAction {
+    /// Every finished run in the cache, its size and age, and the total;
+    /// unfinished (temporary) folders apart.
+    List {
+        #[arg(long, default_value = "out/cache")]
+        cache: PathBuf,
+    },
+    /// Remove finished runs and temporary folders last written longer ago
+    /// than --older-than (30m, 12h, 7d), or all of them.
+    Prune {
+        #[arg(long, default_value = "out/cache")]
+        cache: PathBuf,
+        #[arg(long, value_name = "AGE", required_unless_present = "all", conflicts_with = "all")]
+        older_than: Option<String>,
+        #[arg(long)]
+        all: bool,
     },
 }
 
@@ -169,6 +195,7 @@ fn main() -> ExitCode {
             };
             report(ballast::cli::diagnose(&request))
         }
+        Command::Cache { action } => report(cache(action)),
         Command::Bench { case, n, data, clumps, steps, threads, template } => {
             match bench(&case, n, data, clumps, steps, threads, &template) {
                 Ok(line) => {
@@ -213,6 +240,22 @@ fn run_scenario(args: RunArgs) -> anyhow::Result<String> {
         serde_json::to_string_pretty(&outcome.summary["results"]).unwrap_or_default(),
         outcome.out.display()
     ))
+}
+
+fn cache(action: CacheAction) -> anyhow::Result<String> {
+    use ballast::run_cache_admin::{Prune, human_bytes, list_text, prune};
+    match action {
+        CacheAction::List { cache } => list_text(&cache),
+        CacheAction::Prune { cache, older_than, all } => {
+            let what = match older_than {
+                _ if all => Prune::All,
+                Some(age) => Prune::OlderThan(ballast::duration_arg::parse_duration("--older-than", &age)?),
+                None => anyhow::bail!("give --older-than AGE or --all"),
+            };
+            let (count, bytes) = prune(&cache, what)?;
+            Ok(format!("removed {count} folders ({}) from {}", human_bytes(bytes), cache.display()))
+        }
+    }
 }
 
 /// The `ballast run` command that continues an interrupted run in its folder.

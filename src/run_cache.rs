@@ -9,6 +9,7 @@
 //! it has finished, so an entry that exists is complete: a run killed while
 //! it writes leaves a temporary folder, never an entry.
 
+use crate::error::InputError;
 use crate::run::{RunOptions, run};
 use crate::scenario::LoadedScenario;
 use anyhow::{Context, bail};
@@ -39,11 +40,21 @@ impl RunCache {
     /// The cache in `dir`, created if missing; an error names a folder that
     /// cannot be written.
     pub fn open(dir: &Path) -> anyhow::Result<RunCache> {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: the run cache folder cannot be created", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|e| {
+            InputError::new(
+                dir,
+                "--cache",
+                format!("the run cache folder cannot be created: {e}; give a writable --cache"),
+            )
+        })?;
         let probe = dir.join(format!(".write-test-{}", std::process::id()));
-        std::fs::write(&probe, b"")
-            .with_context(|| format!("{}: the run cache folder cannot be written", dir.display()))?;
+        std::fs::write(&probe, b"").map_err(|e| {
+            InputError::new(
+                dir,
+                "--cache",
+                format!("the run cache folder cannot be written: {e}; give a writable --cache"),
+            )
+        })?;
         let _ = std::fs::remove_file(probe);
         Ok(RunCache { dir: dir.to_path_buf() })
     }

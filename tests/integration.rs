@@ -17,7 +17,8 @@
 //!   of the readers (`fuzz_scenario`, `fuzz_measured`, `fuzz_stl`, with
 //!   proptest: `PROPTEST_CASES=20000` for a long run).
 //! - Output and replay: `output_series`, `determinism_and_replay`,
-//!   `fault_tolerant_runs` (checkpoints, kills, signals).
+//!   `fault_tolerant_runs` (checkpoints, kills, signals), `run_cache_admin`
+//!   (the cache on disk: killed runs, list, prune).
 //! - Rigs: `direct_shear`, `push_test`, `cyclic_box`, `calibration`.
 //! - Comparison and diagnosis: `compare_metrics`, `compare_measured`,
 //!   `compare_rigs`, `diagnose`.
@@ -48,6 +49,7 @@ mod push_test;
 mod resting_and_bouncing;
 mod rig_input_errors;
 mod rolling_resistance;
+mod run_cache_admin;
 mod scenario_errors;
 mod shape_mass_properties;
 mod shape_scanned;

@@ -16,7 +16,7 @@ pub enum CheckpointEvery {
 
 impl CheckpointEvery {
     /// Parses `--checkpoint-every`'s value: a whole number of steps, or a
-    /// positive number with the unit `s`, `m` or `h`.
+    /// positive number with the unit `s`, `m`, `h` or `d`.
     pub fn parse(text: &str) -> Result<CheckpointEvery, InputError> {
         let error = |why: &str| {
             InputError::new(
@@ -29,18 +29,9 @@ impl CheckpointEvery {
         if let Ok(steps) = text.parse::<u64>() {
             return if steps == 0 { Err(error("is no interval")) } else { Ok(CheckpointEvery::Steps(steps)) };
         }
-        let (number, seconds_per_unit) = match text.char_indices().last() {
-            Some((k, 's')) => (&text[..k], 1.0),
-            Some((k, 'm')) => (&text[..k], 60.0),
-            Some((k, 'h')) => (&text[..k], 3600.0),
-            _ => return Err(error("is neither a step count nor a time with a unit")),
-        };
-        match number.trim().parse::<f64>() {
-            Ok(x) if x.is_finite() && x > 0.0 => {
-                Ok(CheckpointEvery::Wall(Duration::from_secs_f64(x * seconds_per_unit)))
-            }
-            _ => Err(error("is not a positive time")),
-        }
+        crate::duration_arg::parse_duration("--checkpoint-every", text)
+            .map(CheckpointEvery::Wall)
+            .map_err(|_| error("is neither a step count nor a positive time with a unit"))
     }
 }
 
@@ -63,7 +54,7 @@ mod tests {
         assert_eq!(CheckpointEvery::parse("10m").unwrap(), CheckpointEvery::Wall(Duration::from_secs(600)));
         assert_eq!(CheckpointEvery::parse("1.5h").unwrap(), CheckpointEvery::Wall(Duration::from_secs(5400)));
         assert_eq!(CheckpointEvery::parse("30s").unwrap(), CheckpointEvery::Wall(Duration::from_secs(30)));
-        for bad in ["0", "-3m", "ten", "10d", "", "0s"] {
+        for bad in ["0", "-3m", "ten", "10y", "", "0s"] {
             let e = CheckpointEvery::parse(bad).unwrap_err().to_string();
             assert!(e.contains("--checkpoint-every") && e.contains(&format!("'{bad}'")), "{e}");
         }
