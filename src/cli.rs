@@ -6,6 +6,8 @@ use crate::compare::MeasuredData;
 use crate::diagnose::evaluate::{Evaluator, rig_kind};
 use crate::diagnose::history::{self, Entry};
 use crate::diagnose::{self as diagnosis, DiagnoseOptions, report};
+use crate::executor::ExecutorChoice;
+use crate::run_cache::RunCache;
 use crate::scenario;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
@@ -29,12 +31,14 @@ pub fn compare(
     curve_column: Option<&str>,
     out: Option<PathBuf>,
     cache: &Path,
+    executor: &ExecutorChoice,
 ) -> anyhow::Result<String> {
     let loaded = scenario::load(scenario_path, overrides)?;
     let rig = rig_kind(&loaded)?;
     let measured = MeasuredData::read(measured_path, rig, curve_column)?;
     let out = out_dir(&loaded, measured_path, out);
-    let evaluator = Evaluator::new(scenario_path, overrides.to_vec(), measured, cache)?;
+    let mut evaluator = Evaluator::new(scenario_path, overrides.to_vec(), measured, cache)?;
+    evaluator.cache = with_executor(&evaluator.cache, executor)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let model = evaluator.evaluate("model", &[], None)?;
     std::fs::write(out.join("comparison.json"), serde_json::to_string_pretty(&model.comparison)?)?;
@@ -64,6 +68,8 @@ pub struct DiagnoseRequest {
     pub out: Option<PathBuf>,
     /// The run cache folder.
     pub cache: PathBuf,
+    /// Where the runs are made.
+    pub executor: ExecutorChoice,
 }
 
 pub fn diagnose(request: &DiagnoseRequest) -> anyhow::Result<String> {
@@ -71,7 +77,8 @@ pub fn diagnose(request: &DiagnoseRequest) -> anyhow::Result<String> {
     let rig = rig_kind(&loaded)?;
     let measured = MeasuredData::read(&request.measured, rig, request.curve_column.as_deref())?;
     let out = out_dir(&loaded, &request.measured, request.out.clone());
-    let evaluator = Evaluator::new(&request.scenario, request.overrides.clone(), measured.clone(), &request.cache)?;
+    let mut evaluator = Evaluator::new(&request.scenario, request.overrides.clone(), measured.clone(), &request.cache)?;
+    evaluator.cache = with_executor(&evaluator.cache, &request.executor)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let d = diagnosis::diagnose(evaluator, &request.options)?;
     std::fs::write(out.join("diagnosis.json"), serde_json::to_string_pretty(&d)?)?;
@@ -108,6 +115,14 @@ pub fn diagnose(request: &DiagnoseRequest) -> anyhow::Result<String> {
     }
     text.push_str(&format!("\nreport: {}", out.join("report.html").display()));
     Ok(text)
+}
+
+/// The cache with its misses made by the chosen executor, whose workers
+/// are this executable.
+pub fn with_executor(cache: &RunCache, choice: &ExecutorChoice) -> anyhow::Result<RunCache> {
+    let worker = std::env::current_exe().context("finding this executable, which the workers run")?;
+    let executor = choice.open(&worker, cache.dir())?;
+    Ok(cache.clone().with_executor(executor, choice.checkpoint_every.clone()))
 }
 
 /// Writes the scenario with the user's and the applied effects' overrides.

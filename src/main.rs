@@ -37,6 +37,8 @@ enum Command {
         /// Folder of finished runs, shared by every compare and diagnose (a run found there is not run again).
         #[arg(long, default_value = "out/cache")]
         cache: PathBuf,
+        #[command(flatten)]
+        executor: ExecutorArgs,
     },
     /// Find which registered physical effect the model is missing: baseline,
     /// specimen scatter, each effect on a grid of strengths, thresholds
@@ -75,7 +77,41 @@ enum Command {
         /// Folder of finished runs, shared by every compare and diagnose (a run found there is not run again).
         #[arg(long, default_value = "out/cache")]
         cache: PathBuf,
+        #[command(flatten)]
+        executor: ExecutorArgs,
     },
+    /// Run a scenario over a grid of overrides (--vary KEY=V1,V2,...), each
+    /// point on --seeds specimen seeds, through the run cache: sweep.csv
+    /// (headline results, mean and scatter over the seeds, the command of
+    /// each point) and a plot of each headline against each varied key.
+    Sweep {
+        scenario: PathBuf,
+        /// A key and its values, e.g. --vary rig.normal_stress_kpa=50,100,200 (repeatable: every combination).
+        #[arg(long = "vary", value_name = "KEY=V1,V2,...", required = true)]
+        vary: Vec<String>,
+        /// Specimen seeds per point: the scenario's seed and the next ones.
+        #[arg(long, default_value_t = 1)]
+        seeds: usize,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Output folder [default: out/<scenario name>-sweep].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Threads per run.
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        #[arg(long, default_value = "out/cache")]
+        cache: PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        #[command(flatten)]
+        executor: ExecutorArgs,
+    },
+    /// Make one run of a job folder (DIR/job.json): what the executors'
+    /// worker processes and Slurm tasks run.
+    #[command(hide = true)]
+    Worker { dir: PathBuf },
     /// List the run cache (entries, sizes, total) or prune it.
     Cache {
         #[command(subcommand)]
@@ -105,6 +141,66 @@ enum Command {
         #[arg(long, default_value = "assets/clumps/tetra10.txt")]
         template: PathBuf,
     },
+}
+
+/// Where compare, diagnose and sweep make their runs.
+#[derive(Args)]
+struct ExecutorArgs {
+    /// `local`: worker processes on this machine; `slurm`: one sbatch --array job per wave of runs.
+    #[arg(long, default_value = "local")]
+    executor: String,
+    /// Runs at once: worker processes (local) [default: the machine's cores], or Slurm tasks under way [default: 256].
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Slurm partition (sbatch --partition).
+    #[arg(long)]
+    partition: Option<String>,
+    /// Slurm time limit per task (sbatch --time, e.g. 2:00:00).
+    #[arg(long)]
+    time: Option<String>,
+    /// Slurm account (sbatch --account).
+    #[arg(long)]
+    account: Option<String>,
+    /// TOML file of Slurm options (partition, time, account, sbatch_args, retries, poll_seconds, gather_seconds, max_tasks); flags override it.
+    #[arg(long)]
+    slurm_config: Option<PathBuf>,
+    /// Submissions again of a Slurm task that ended FAILED, TIMEOUT, NODE_FAIL or PREEMPTED [default: 3].
+    #[arg(long)]
+    retries: Option<usize>,
+    /// Seconds between polls of squeue [default: 10].
+    #[arg(long)]
+    poll: Option<f64>,
+    /// Checkpoint interval of each run (steps, or 30s, 10m): a retried or requeued task resumes from it.
+    #[arg(long, value_name = "INTERVAL")]
+    checkpoint_every: Option<String>,
+}
+
+impl ExecutorArgs {
+    fn choice(self) -> ballast::executor::ExecutorChoice {
+        ballast::executor::ExecutorChoice {
+            kind: self.executor,
+            jobs: self.jobs,
+            partition: self.partition,
+            time: self.time,
+            account: self.account,
+            slurm_config: self.slurm_config,
+            retries: self.retries,
+            poll: self.poll,
+            checkpoint_every: self.checkpoint_every,
+        }
+    }
+}
+
+/// The process's rayon pool, sized so that the runs an executor can have
+/// under way are requested at once (a thread waiting on a worker process
+/// or a Slurm task uses no core).
+fn size_pool(choice: &ballast::executor::ExecutorChoice) {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let wanted = match choice.kind.as_str() {
+        "slurm" => choice.jobs.unwrap_or(256),
+        _ => choice.jobs.unwrap_or(cores),
+    };
+    let _ = rayon::ThreadPoolBuilder::new().num_threads(wanted.clamp(cores, 1024)).build_global();
 }
 
 /// `ballast cache`'s actions.
@@ -163,8 +259,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run(args) => report(run_scenario(args)),
-        Command::Compare { scenario, measured, overrides, curve_column, out, cache } => {
-            report(ballast::cli::compare(&scenario, &measured, &overrides, curve_column.as_deref(), out, &cache))
+        Command::Compare { scenario, measured, overrides, curve_column, out, cache, executor } => {
+            let executor = executor.choice();
+            size_pool(&executor);
+            report(ballast::cli::compare(&scenario, &measured, &overrides, curve_column.as_deref(), out, &cache, &executor))
         }
         Command::Diagnose {
             scenario,
@@ -180,7 +278,10 @@ fn main() -> ExitCode {
             apply_to,
             out,
             cache,
+            executor,
         } => {
+            let executor = executor.choice();
+            size_pool(&executor);
             let options = ballast::diagnose::DiagnoseOptions { effects, rounds, noise_seeds, model_noise_seeds, alpha };
             let request = ballast::cli::DiagnoseRequest {
                 scenario,
@@ -192,9 +293,16 @@ fn main() -> ExitCode {
                 apply_to,
                 out,
                 cache,
+                executor,
             };
             report(ballast::cli::diagnose(&request))
         }
+        Command::Sweep { scenario, vary, seeds, overrides, out, threads, cache, quiet, executor } => {
+            let executor = executor.choice();
+            size_pool(&executor);
+            report(sweep(scenario, &vary, seeds, overrides, out, threads, &cache, quiet, &executor))
+        }
+        Command::Worker { dir } => report(ballast::executor::job::work(&dir)),
         Command::Cache { action } => report(cache(action)),
         Command::Bench { case, n, data, clumps, steps, threads, template } => {
             match bench(&case, n, data, clumps, steps, threads, &template) {
@@ -240,6 +348,27 @@ fn run_scenario(args: RunArgs) -> anyhow::Result<String> {
         serde_json::to_string_pretty(&outcome.summary["results"]).unwrap_or_default(),
         outcome.out.display()
     ))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    scenario: PathBuf,
+    vary: &[String],
+    seeds: usize,
+    overrides: Vec<String>,
+    out: Option<PathBuf>,
+    threads: usize,
+    cache: &std::path::Path,
+    quiet: bool,
+    executor: &ballast::executor::ExecutorChoice,
+) -> anyhow::Result<String> {
+    use ballast::sweep::{Axis, SweepRequest};
+    let axes = vary.iter().map(|v| Axis::parse(v)).collect::<Result<Vec<_>, _>>()?;
+    let loaded = scenario::load(&scenario, &overrides)?;
+    let out = out.unwrap_or_else(|| ballast::sweep::default_out(&loaded));
+    let cache = ballast::cli::with_executor(&ballast::run_cache::RunCache::open(cache)?, executor)?;
+    let request = SweepRequest { scenario, overrides, axes, seeds, out, threads, progress: !quiet };
+    ballast::sweep::sweep(&request, &cache)
 }
 
 fn cache(action: CacheAction) -> anyhow::Result<String> {

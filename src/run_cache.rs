@@ -10,20 +10,22 @@
 //! it writes leaves a temporary folder, never an entry.
 
 use crate::error::InputError;
-use crate::run::{RunOptions, run};
+use crate::executor::Executor;
+use crate::executor::job::{ERROR_FILE, Job, PID_FILE};
+use crate::run::LATEST_CHECKPOINT;
 use crate::scenario::LoadedScenario;
 use anyhow::{Context, bail};
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Stack of a run's own thread (the main thread's default).
-const RUN_STACK: usize = 8 << 20;
-
-/// Runs through a cache folder.
+/// Runs through a cache folder; a miss is made by the executor.
 #[derive(Debug, Clone)]
 pub struct RunCache {
     dir: PathBuf,
+    executor: Arc<Executor>,
+    /// `--checkpoint-every` for the runs made (workers resume from it).
+    checkpoint_every: Option<String>,
 }
 
 /// A finished run in the cache.
@@ -56,7 +58,17 @@ impl RunCache {
             )
         })?;
         let _ = std::fs::remove_file(probe);
-        Ok(RunCache { dir: dir.to_path_buf() })
+        Ok(RunCache { dir: dir.to_path_buf(), executor: Arc::new(Executor::InProcess), checkpoint_every: None })
+    }
+
+    /// The same cache, its misses made by `executor`, with periodic
+    /// checkpoints where `checkpoint_every` is given.
+    pub fn with_executor(self, executor: Arc<Executor>, checkpoint_every: Option<String>) -> RunCache {
+        RunCache { executor, checkpoint_every, ..self }
+    }
+
+    pub fn executor(&self) -> &Executor {
+        &self.executor
     }
 
     pub fn dir(&self) -> &Path {
@@ -81,34 +93,29 @@ impl RunCache {
         static COUNTER: AtomicUsize = AtomicUsize::new(0);
         let temporary =
             self.dir.join(format!(".tmp-{key}-{}-{}", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed)));
-        let options = RunOptions {
-            out: temporary.clone(),
-            overwrite: true,
-            threads,
+        let job = Job {
+            scenario_path: loaded.path.clone(),
+            scenario_text: loaded.text.clone(),
             resume: resume.map(Path::to_path_buf),
-            records_only: true,
-            ..Default::default()
+            threads,
+            checkpoint_every: self.checkpoint_every.clone(),
         };
-        // On a thread of its own: a rayon worker that waits for a run's own
-        // pool steals other queued runs meanwhile, on the same stack, and
-        // enough of them nested overflow it.
-        let outcome = std::thread::scope(|scope| {
-            std::thread::Builder::new()
-                .name("ballast-run".into())
-                .stack_size(RUN_STACK)
-                .spawn_scoped(scope, || run(loaded, &options))
-                .map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the run panicked"))))
-        })
-        .map_err(|e| anyhow::anyhow!("cannot start a run thread: {e}"))
-        .and_then(|r| r);
-        let finished = match &outcome {
-            Ok(o) => o.summary["status"] == "test complete",
-            Err(_) => false,
-        };
-        if !finished {
+        let made = job.write(&temporary).and_then(|()| self.executor.make(&temporary, loaded, &job));
+        let status = std::fs::read_to_string(temporary.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .map(|v| v["status"].clone());
+        if made.is_err() || status.as_ref().is_none_or(|s| s != "test complete") {
             let _ = std::fs::remove_dir_all(&temporary);
-            let outcome = outcome?;
-            bail!("the rig did not finish ({}); raise simulation.duration", outcome.summary["status"]);
+            made?;
+            bail!(
+                "the rig did not finish ({}); raise simulation.duration",
+                status.unwrap_or_else(|| "no summary".into())
+            );
+        }
+        // What only a run under way needs.
+        for name in [LATEST_CHECKPOINT, PID_FILE, ERROR_FILE] {
+            let _ = std::fs::remove_file(temporary.join(name));
         }
         // Another process may have finished the same run first: its entry
         // is the same run, bit for bit.
