@@ -262,7 +262,15 @@ fn main() -> ExitCode {
         Command::Compare { scenario, measured, overrides, curve_column, out, cache, executor } => {
             let executor = executor.choice();
             size_pool(&executor);
-            report(ballast::cli::compare(&scenario, &measured, &overrides, curve_column.as_deref(), out, &cache, &executor))
+            report(ballast::cli::compare(
+                &scenario,
+                &measured,
+                &overrides,
+                curve_column.as_deref(),
+                out,
+                &cache,
+                &executor,
+            ))
         }
         Command::Diagnose {
             scenario,

@@ -16,8 +16,8 @@ use crate::run::LATEST_CHECKPOINT;
 use crate::scenario::LoadedScenario;
 use anyhow::{Context, bail};
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, OnceLock};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
 
 /// Runs through a cache folder; a miss is made by the executor.
 #[derive(Debug, Clone)]

@@ -43,7 +43,9 @@ impl Axis {
             return Err(InputError::new(
                 "<command line>",
                 format!("{FLAG} {key}"),
-                format!("the value list '{list}' is empty or has an empty value; give one or more values, e.g. {key}=1,2"),
+                format!(
+                    "the value list '{list}' is empty or has an empty value; give one or more values, e.g. {key}=1,2"
+                ),
             ));
         }
         Ok(Axis { key, values })
@@ -125,7 +127,11 @@ pub fn sweep(request: &SweepRequest, cache: &RunCache) -> anyhow::Result<String>
         "{table}\n{} points x {} seeds: {}\ntable: {}\nplots: {} in {}",
         results.len(),
         request.seeds,
-        if failed == 0 { "all runs finished".to_string() } else { format!("{failed} points with failed runs (see status)") },
+        if failed == 0 {
+            "all runs finished".to_string()
+        } else {
+            format!("{failed} points with failed runs (see status)")
+        },
         request.out.join("sweep.csv").display(),
         plots,
         request.out.join("plots").display()
@@ -140,7 +146,9 @@ fn check_axes(request: &SweepRequest, base: &LoadedScenario) -> anyhow::Result<(
     }
     for (k, axis) in request.axes.iter().enumerate() {
         if request.axes[..k].iter().any(|a| a.key == axis.key) {
-            return Err(InputError::new("<command line>", format!("{FLAG} {}", axis.key), "the key is varied twice").into());
+            return Err(
+                InputError::new("<command line>", format!("{FLAG} {}", axis.key), "the key is varied twice").into()
+            );
         }
         let table: toml::Table = base.text.parse().context("the effective scenario parses")?;
         if !has_key(&table, &axis.key) && !loads_unchanged(request, axis) {
@@ -334,7 +342,11 @@ fn write_plots(request: &SweepRequest, results: &[PointResult], headlines: &[Str
     for (a, axis) in request.axes.iter().enumerate() {
         let numeric = axis.values.iter().all(|v| v.parse::<f64>().is_ok());
         let x_of = |v: &str| {
-            if numeric { v.parse::<f64>().unwrap_or(f64::NAN) } else { axis.values.iter().position(|x| x == v).unwrap_or(0) as f64 }
+            if numeric {
+                v.parse::<f64>().unwrap_or(f64::NAN)
+            } else {
+                axis.values.iter().position(|x| x == v).unwrap_or(0) as f64
+            }
         };
         let x_label = if numeric { axis.key.clone() } else { format!("{} ({})", axis.key, axis.values.join(", ")) };
         for h in headlines {
@@ -350,7 +362,8 @@ fn write_plots(request: &SweepRequest, results: &[PointResult], headlines: &[Str
                     .filter(|(b, _)| *b != a)
                     .map(|(_, (other, v))| format!("{}={v}", other.key))
                     .collect();
-                let label = if label.is_empty() { format!("mean of {} seeds", request.seeds) } else { label.join(", ") };
+                let label =
+                    if label.is_empty() { format!("mean of {} seeds", request.seeds) } else { label.join(", ") };
                 let Some((mean, _, values)) = statistics(point, h) else { continue };
                 let x = x_of(&point.values[a]);
                 match lines.iter_mut().find(|(l, _)| *l == label) {

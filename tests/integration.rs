@@ -22,6 +22,8 @@
 //! - Rigs: `direct_shear`, `push_test`, `cyclic_box`, `calibration`.
 //! - Comparison and diagnosis: `compare_metrics`, `compare_measured`,
 //!   `compare_rigs`, `diagnose`.
+//! - Many runs: `sweep` (its input), `slurm_executor` (against a Slurm
+//!   cluster on this machine, which `util::slurm` starts).
 
 mod util;
 
@@ -54,3 +56,5 @@ mod scenario_errors;
 mod shape_mass_properties;
 mod shape_scanned;
 mod shape_stl_errors;
+mod slurm_executor;
+mod sweep;

@@ -31,14 +31,16 @@ pub const JOB_FILE: &str = "job.json";
 /// where a signal stopped it (it may be retried) and `error` where the run
 /// itself failed (it would fail again: runs are deterministic).
 pub const ERROR_FILE: &str = "worker_error.txt";
-/// The worker's process id, for whoever must find it (the tests kill it).
+/// The worker's process id and, in a Slurm task, its job id (`4242 17`),
+/// for whoever must find it (the tests kill and requeue it).
 pub const PID_FILE: &str = "worker.pid";
 
 impl Job {
     pub fn write(&self, dir: &Path) -> anyhow::Result<()> {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         let path = dir.join(JOB_FILE);
-        std::fs::write(&path, serde_json::to_string_pretty(self)?).with_context(|| format!("writing {}", path.display()))
+        std::fs::write(&path, serde_json::to_string_pretty(self)?)
+            .with_context(|| format!("writing {}", path.display()))
     }
 
     pub fn read(dir: &Path) -> anyhow::Result<Job> {
@@ -53,7 +55,8 @@ impl Job {
 /// written to [`ERROR_FILE`].
 pub fn work(dir: &Path) -> anyhow::Result<String> {
     let _ = std::fs::remove_file(dir.join(ERROR_FILE));
-    std::fs::write(dir.join(PID_FILE), std::process::id().to_string())
+    let slurm_job = std::env::var("SLURM_JOB_ID").unwrap_or_else(|_| "-".into());
+    std::fs::write(dir.join(PID_FILE), format!("{} {slurm_job}\n", std::process::id()))
         .with_context(|| format!("{}: the run folder cannot be written", dir.display()))?;
     let outcome = (|| -> anyhow::Result<String> {
         let job = Job::read(dir)?;

@@ -261,9 +261,13 @@ impl Submitter {
             let outcomes = match self.submit_and_watch(&dirs) {
                 Ok(outcomes) => outcomes,
                 Err(e) => {
+                    // Each run gets the error; an input error stays one (exit 2).
+                    let input = e.downcast_ref::<InputError>().cloned();
                     let message = format!("{e:#}");
                     for (request, _) in tasks {
-                        deliver(&request, Err(anyhow::anyhow!("{message}")));
+                        let error =
+                            input.clone().map(anyhow::Error::from).unwrap_or_else(|| anyhow::anyhow!("{message}"));
+                        deliver(&request, Err(error));
                     }
                     return;
                 }
@@ -343,7 +347,9 @@ impl Submitter {
             } else {
                 "--executor slurm".to_string()
             };
-            return Err(InputError::new("<command line>", setting, format!("sbatch refused the array: {stderr}")).into());
+            return Err(
+                InputError::new("<command line>", setting, format!("sbatch refused the array: {stderr}")).into()
+            );
         }
         let stdout = String::from_utf8_lossy(&output.stdout);
         let job = stdout.trim().split(';').next().unwrap_or("").to_string();
@@ -401,7 +407,10 @@ fn outcome(dir: &Path, state: &str) -> Outcome {
     }
     let state = state.split_whitespace().next().unwrap_or(state).to_string();
     if state.starts_with("CANCELLED") {
-        return Outcome::Failed(format!("the Slurm task for {} was cancelled (by the user): not retried", dir.display()));
+        return Outcome::Failed(format!(
+            "the Slurm task for {} was cancelled (by the user): not retried",
+            dir.display()
+        ));
     }
     match error {
         // A signal (Slurm's at the time limit or a pre-emption) stopped it
@@ -421,7 +430,8 @@ fn outcome(dir: &Path, state: &str) -> Outcome {
 /// scontrol where Slurm keeps no accounting.
 fn task_states(job: &str, tasks: usize) -> anyhow::Result<BTreeMap<usize, TaskState>> {
     let mut states = BTreeMap::new();
-    let output = Command::new("squeue").args(["-h", "-r", "-j", job, "-o", "%K %T"]).output().context("running squeue")?;
+    let output =
+        Command::new("squeue").args(["-h", "-r", "-j", job, "-o", "%K %T"]).output().context("running squeue")?;
     for line in String::from_utf8_lossy(&output.stdout).lines() {
         if let Some((task, state)) = line.trim().split_once(' ')
             && let Ok(task) = task.parse::<usize>()
@@ -470,9 +480,7 @@ fn ended_by_scontrol(job: &str) -> BTreeMap<usize, String> {
         return states;
     };
     for line in String::from_utf8_lossy(&output.stdout).lines() {
-        let field = |name: &str| {
-            line.split_whitespace().find_map(|w| w.strip_prefix(name).map(String::from))
-        };
+        let field = |name: &str| line.split_whitespace().find_map(|w| w.strip_prefix(name).map(String::from));
         if let (Some(task), Some(state)) = (field("ArrayTaskId="), field("JobState=")) {
             if let Ok(task) = task.parse::<usize>() {
                 states.insert(task, state);
@@ -493,6 +501,5 @@ fn absolute(path: &Path) -> PathBuf {
 
 /// Where `tool` is on the PATH.
 pub fn find_on_path(tool: &str) -> Option<PathBuf> {
-    std::env::var_os("PATH")
-        .and_then(|paths| std::env::split_paths(&paths).map(|p| p.join(tool)).find(|p| p.is_file()))
+    std::env::var_os("PATH").and_then(|paths| std::env::split_paths(&paths).map(|p| p.join(tool)).find(|p| p.is_file()))
 }

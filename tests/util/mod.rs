@@ -4,6 +4,7 @@
 
 pub mod fuzz;
 pub mod measured;
+pub mod slurm;
 
 use ballast::contact::law::{InteractionSpec, PairTable};
 use ballast::material::Material;
