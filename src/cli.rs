@@ -41,6 +41,7 @@ pub fn compare(
     evaluator.cache = with_executor(&evaluator.cache, executor)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let model = evaluator.evaluate("model", &[], None)?;
+    evaluator.cache.executor().check_complete()?;
     std::fs::write(out.join("comparison.json"), serde_json::to_string_pretty(&model.comparison)?)?;
     let entries = history::append(
         &out.join("history.jsonl"),
@@ -80,7 +81,11 @@ pub fn diagnose(request: &DiagnoseRequest) -> anyhow::Result<String> {
     let mut evaluator = Evaluator::new(&request.scenario, request.overrides.clone(), measured.clone(), &request.cache)?;
     evaluator.cache = with_executor(&evaluator.cache, &request.executor)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let executor = evaluator.cache.clone();
     let d = diagnosis::diagnose(evaluator, &request.options)?;
+    // A run the executor could not make is missing from the diagnosis, not
+    // a trial that failed: no verdict from it.
+    executor.executor().check_complete()?;
     std::fs::write(out.join("diagnosis.json"), serde_json::to_string_pretty(&d)?)?;
     let mut entries = vec![Entry {
         time: history::now(),

@@ -119,6 +119,7 @@ pub fn sweep(request: &SweepRequest, cache: &RunCache) -> anyhow::Result<String>
         })
         .collect();
     bar.finish_and_clear();
+    cache.executor().check_complete()?;
     let headlines = headlines(&results);
     let table = write_table(request, &results, &headlines)?;
     let plots = write_plots(request, &results, &headlines)?;

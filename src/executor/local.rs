@@ -17,11 +17,18 @@ pub struct ProcessPool {
     jobs: usize,
     busy: Mutex<usize>,
     freed: Condvar,
+    /// Workers that ended without their run's own error (killed, stopped
+    /// by a signal), as opposed to runs that failed.
+    faults: Mutex<Vec<String>>,
 }
 
 impl ProcessPool {
     pub fn new(worker: PathBuf, jobs: usize) -> ProcessPool {
-        ProcessPool { worker, jobs: jobs.max(1), busy: Mutex::new(0), freed: Condvar::new() }
+        ProcessPool { worker, jobs: jobs.max(1), busy: Mutex::new(0), freed: Condvar::new(), faults: Mutex::default() }
+    }
+
+    pub fn faults(&self) -> Vec<String> {
+        self.faults.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
 
     pub fn jobs(&self) -> usize {
@@ -54,13 +61,20 @@ impl ProcessPool {
             return Ok(());
         }
         match worker_error(dir) {
-            Some((_, message)) => bail!("{message}"),
-            None => bail!(
-                "the worker for {} ended with {}: {}",
-                dir.display(),
-                output.status,
-                String::from_utf8_lossy(&output.stderr).trim()
-            ),
+            Some((false, message)) => bail!("{message}"),
+            other => {
+                let message = match other {
+                    Some((_, message)) => message,
+                    None => format!(
+                        "the worker for {} ended with {}: {}",
+                        dir.display(),
+                        output.status,
+                        String::from_utf8_lossy(&output.stderr).trim()
+                    ),
+                };
+                self.faults.lock().unwrap_or_else(|e| e.into_inner()).push(message.clone());
+                bail!("{message}")
+            }
         }
     }
 }

@@ -44,6 +44,34 @@ impl Executor {
         }
     }
 
+    /// Runs the executor could not make (a worker killed, a task cancelled
+    /// or out of retries, a stop signal), as opposed to runs that failed on
+    /// their own: a diagnosis or sweep that met one is incomplete.
+    pub fn faults(&self) -> Vec<String> {
+        let mut faults = match self {
+            Executor::InProcess => Vec::new(),
+            Executor::Local(pool) => pool.faults(),
+            Executor::Slurm(slurm) => slurm.faults(),
+        };
+        if let Some(signal) = crate::replay::stop_signal::received() {
+            faults.insert(0, format!("stopped by {signal}"));
+        }
+        faults
+    }
+
+    /// Fails where [`Executor::faults`] found any: the results would miss
+    /// runs that were never made. The finished ones are in the cache.
+    pub fn check_complete(&self) -> anyhow::Result<()> {
+        let faults = self.faults();
+        if let Some(first) = faults.first() {
+            anyhow::bail!(
+                "{} of the runs could not be made ({first}); the finished runs are in the cache: run the same command again to continue",
+                faults.len()
+            );
+        }
+        Ok(())
+    }
+
     pub fn describe(&self) -> String {
         match self {
             Executor::InProcess => "in process".into(),

@@ -119,6 +119,9 @@ pub struct Slurm {
     /// Arrays under way, for scancel on a stop signal.
     active: Arc<Mutex<Vec<String>>>,
     started: std::sync::Once,
+    /// Runs that Slurm could not make (cancelled, out of retries, refused
+    /// by sbatch, stopped by a signal), as opposed to runs that failed.
+    faults: Arc<Mutex<Vec<String>>>,
     /// Tasks submitted again after a fault, and arrays submitted.
     pub retried: Arc<std::sync::atomic::AtomicUsize>,
     pub submitted: Arc<std::sync::atomic::AtomicUsize>,
@@ -155,9 +158,15 @@ impl Slurm {
             waiting: Arc::new((Mutex::new(Vec::new()), Condvar::new())),
             active: Arc::new(Mutex::new(Vec::new())),
             started: std::sync::Once::new(),
+            faults: Arc::default(),
             retried: Arc::default(),
             submitted: Arc::default(),
         })
+    }
+
+    /// What Slurm could not make so far.
+    pub fn faults(&self) -> Vec<String> {
+        self.faults.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
 
     pub fn max_tasks(&self) -> usize {
@@ -177,6 +186,9 @@ impl Slurm {
     /// Makes the run whose job file is in `dir` as an array task: waits
     /// until its array's task has finished (retried as needed).
     pub fn make(&self, dir: &Path) -> anyhow::Result<()> {
+        if let Some(signal) = stop_signal::received() {
+            bail!("stopped by {signal}: no more Slurm tasks are submitted");
+        }
         self.started.call_once(|| self.start_dispatcher());
         let request = Arc::new(Request { dir: dir.to_path_buf(), result: Mutex::new(None), done: Condvar::new() });
         {
@@ -201,6 +213,7 @@ impl Slurm {
             worker: self.worker.clone(),
             arrays: self.arrays.clone(),
             active: self.active.clone(),
+            faults: self.faults.clone(),
             retried: self.retried.clone(),
             submitted: self.submitted.clone(),
         };
@@ -238,6 +251,7 @@ struct Submitter {
     worker: PathBuf,
     arrays: PathBuf,
     active: Arc<Mutex<Vec<String>>>,
+    faults: Arc<Mutex<Vec<String>>>,
     retried: Arc<std::sync::atomic::AtomicUsize>,
     submitted: Arc<std::sync::atomic::AtomicUsize>,
 }
@@ -264,6 +278,7 @@ impl Submitter {
                     // Each run gets the error; an input error stays one (exit 2).
                     let input = e.downcast_ref::<InputError>().cloned();
                     let message = format!("{e:#}");
+                    self.fault(&message);
                     for (request, _) in tasks {
                         let error =
                             input.clone().map(anyhow::Error::from).unwrap_or_else(|| anyhow::anyhow!("{message}"));
@@ -286,19 +301,25 @@ impl Submitter {
                         self.retried.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                         again.push((request, attempts + 1));
                     }
-                    Outcome::Fault(state) => deliver(
-                        &request,
-                        Err(anyhow::anyhow!(
-                            "the Slurm task for {} ended {state} after {} retries",
-                            request.dir.display(),
-                            attempts
-                        )),
-                    ),
+                    Outcome::Fault(state) => {
+                        let message =
+                            format!("the Slurm task for {} ended {state} after {attempts} retries", request.dir.display());
+                        self.fault(&message);
+                        deliver(&request, Err(anyhow::anyhow!("{message}")));
+                    }
+                    Outcome::Cancelled(message) => {
+                        self.fault(&message);
+                        deliver(&request, Err(anyhow::anyhow!("{message}")));
+                    }
                     Outcome::Failed(message) => deliver(&request, Err(anyhow::anyhow!("{message}"))),
                 }
             }
             tasks = again;
         }
+    }
+
+    fn fault(&self, message: &str) {
+        self.faults.lock().unwrap_or_else(|e| e.into_inner()).push(message.to_string());
     }
 
     /// One array of `dirs`: submitted, watched until every task has ended.
@@ -396,7 +417,9 @@ enum Outcome {
     Done,
     /// A fault of the task (the node, the limits, a kill): retried.
     Fault(String),
-    /// The run itself failed, or the user cancelled it: not retried.
+    /// The user cancelled it: not retried.
+    Cancelled(String),
+    /// The run itself failed: not retried (it would fail again).
     Failed(String),
 }
 
@@ -418,7 +441,7 @@ fn outcome(dir: &Path, state: &str) -> Outcome {
         Some((true, _)) => Outcome::Fault(state),
         Some((false, message)) => Outcome::Failed(message),
         None if RETRIED_STATES.contains(&state.as_str()) => Outcome::Fault(state),
-        None => Outcome::Failed(format!(
+        None => Outcome::Cancelled(format!(
             "the Slurm task for {} ended {state} without a result (see {} and the task log)",
             dir.display(),
             dir.join(PID_FILE).display()
