@@ -12,9 +12,13 @@
 //!                                                test)                      checkpoints)
 //! ```
 //!
-//! [`run::run`] is that loop; [`compare`] and [`diagnose`] call it (through
-//! [`run_cache`], so a run that was made once is not made again) and read
-//! its series against measurements.
+//! [`run::run`] is that loop; [`compare`], [`diagnose`] and [`sweep`] call
+//! it (through [`run_cache`], so a run that was made once is not made
+//! again) and read its series against measurements, or tabulate its
+//! results over a grid of overrides. A run missing from the cache is made
+//! by an [`executor`]: in this process, in worker processes on this machine,
+//! or as a Slurm array task; a long run keeps a checkpoint
+//! ([`replay::CheckpointEvery`]) and stops with one on SIGINT or SIGTERM.
 //!
 //! Where things live:
 //!
@@ -39,6 +43,9 @@
 //!   use too).
 //! - [`diagnose`]: which physical effect the model is missing, by trial runs
 //!   with each registered effect, calibrated on null cases.
+//! - [`executor`]: where runs are made ([`executor::job`]: the job folder a
+//!   worker runs, and resumes); [`run_cache_admin`]: `cache list`, `prune`.
+//! - [`sweep`]: a scenario over a grid of overrides, `sweep.csv` and plots.
 //! - [`bench`]: the peers' benchmark scenarios; [`cli`]: the commands.
 
 pub mod bench;

@@ -302,8 +302,10 @@ impl Submitter {
                         again.push((request, attempts + 1));
                     }
                     Outcome::Fault(state) => {
-                        let message =
-                            format!("the Slurm task for {} ended {state} after {attempts} retries", request.dir.display());
+                        let message = format!(
+                            "the Slurm task for {} ended {state} after {attempts} retries",
+                            request.dir.display()
+                        );
                         self.fault(&message);
                         deliver(&request, Err(anyhow::anyhow!("{message}")));
                     }
@@ -391,7 +393,9 @@ impl Submitter {
             if let Some(signal) = stop_signal::received() {
                 let jobs = self.active.lock().unwrap_or_else(|e| e.into_inner()).clone();
                 let _ = Command::new("scancel").args(&jobs).status();
-                bail!("stopped by {signal}: cancelled the Slurm arrays {}", jobs.join(", "));
+                let message = format!("stopped by {signal}: cancelled the Slurm arrays {}", jobs.join(", "));
+                eprintln!("slurm: {message}");
+                bail!("{message}");
             }
             let states = task_states(job, dirs.len())?;
             for (task, state) in states {
