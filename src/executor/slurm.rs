@@ -508,10 +508,10 @@ fn ended_by_scontrol(job: &str) -> BTreeMap<usize, String> {
     };
     for line in String::from_utf8_lossy(&output.stdout).lines() {
         let field = |name: &str| line.split_whitespace().find_map(|w| w.strip_prefix(name).map(String::from));
-        if let (Some(task), Some(state)) = (field("ArrayTaskId="), field("JobState=")) {
-            if let Ok(task) = task.parse::<usize>() {
-                states.insert(task, state);
-            }
+        if let (Some(task), Some(state)) = (field("ArrayTaskId="), field("JobState="))
+            && let Ok(task) = task.parse::<usize>()
+        {
+            states.insert(task, state);
         }
     }
     states

@@ -92,11 +92,11 @@ fn start() -> Result<Cluster, String> {
     }
     for daemon in ["slurmd", "slurmctld"] {
         // Only daemons this set-up started (their pid files are ours).
-        if let Ok(pid) = std::fs::read_to_string(dir.join(format!("{daemon}.pid"))) {
-            if let Ok(pid) = pid.trim().parse::<i32>() {
-                // SAFETY: signalling a process by its id.
-                unsafe { libc::kill(pid, libc::SIGTERM) };
-            }
+        if let Ok(pid) = std::fs::read_to_string(dir.join(format!("{daemon}.pid")))
+            && let Ok(pid) = pid.trim().parse::<i32>()
+        {
+            // SAFETY: signalling a process by its id.
+            unsafe { libc::kill(pid, libc::SIGTERM) };
         }
     }
     std::thread::sleep(Duration::from_secs(1));
