@@ -34,16 +34,6 @@ impl Executor {
         }
     }
 
-    /// Runs this executor can have under way at once (how many of a
-    /// diagnosis's or sweep's runs are worth requesting together).
-    pub fn parallel_runs(&self) -> usize {
-        match self {
-            Executor::InProcess => rayon::current_num_threads(),
-            Executor::Local(pool) => pool.jobs(),
-            Executor::Slurm(slurm) => slurm.max_tasks(),
-        }
-    }
-
     /// Runs the executor could not make (a worker killed, a task cancelled
     /// or out of retries, a stop signal), as opposed to runs that failed on
     /// their own: a diagnosis or sweep that met one is incomplete.
@@ -70,14 +60,6 @@ impl Executor {
             );
         }
         Ok(())
-    }
-
-    pub fn describe(&self) -> String {
-        match self {
-            Executor::InProcess => "in process".into(),
-            Executor::Local(pool) => format!("local, {} worker processes", pool.jobs()),
-            Executor::Slurm(slurm) => slurm.describe(),
-        }
     }
 }
 

@@ -122,9 +122,8 @@ pub struct Slurm {
     /// Runs that Slurm could not make (cancelled, out of retries, refused
     /// by sbatch, stopped by a signal), as opposed to runs that failed.
     faults: Arc<Mutex<Vec<String>>>,
-    /// Tasks submitted again after a fault, and arrays submitted.
-    pub retried: Arc<std::sync::atomic::AtomicUsize>,
-    pub submitted: Arc<std::sync::atomic::AtomicUsize>,
+    /// Arrays submitted (they name their folders).
+    submitted: Arc<std::sync::atomic::AtomicUsize>,
 }
 
 impl std::fmt::Debug for Slurm {
@@ -159,7 +158,6 @@ impl Slurm {
             active: Arc::new(Mutex::new(Vec::new())),
             started: std::sync::Once::new(),
             faults: Arc::default(),
-            retried: Arc::default(),
             submitted: Arc::default(),
         })
     }
@@ -171,16 +169,6 @@ impl Slurm {
 
     pub fn max_tasks(&self) -> usize {
         self.options.max_tasks
-    }
-
-    pub fn describe(&self) -> String {
-        let o = &self.options;
-        format!(
-            "Slurm (partition {}, time {}, {} retries)",
-            o.partition.as_deref().unwrap_or("default"),
-            o.time.as_deref().unwrap_or("default"),
-            o.retries
-        )
     }
 
     /// Makes the run whose job file is in `dir` as an array task: waits
@@ -214,7 +202,6 @@ impl Slurm {
             arrays: self.arrays.clone(),
             active: self.active.clone(),
             faults: self.faults.clone(),
-            retried: self.retried.clone(),
             submitted: self.submitted.clone(),
         };
         let gather = Duration::from_secs_f64(self.options.gather_seconds);
@@ -252,7 +239,6 @@ struct Submitter {
     arrays: PathBuf,
     active: Arc<Mutex<Vec<String>>>,
     faults: Arc<Mutex<Vec<String>>>,
-    retried: Arc<std::sync::atomic::AtomicUsize>,
     submitted: Arc<std::sync::atomic::AtomicUsize>,
 }
 
@@ -298,7 +284,6 @@ impl Submitter {
                             attempts + 1,
                             self.options.retries
                         );
-                        self.retried.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                         again.push((request, attempts + 1));
                     }
                     Outcome::Fault(state) => {
