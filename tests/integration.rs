@@ -16,10 +16,14 @@
 //! - Input: `scenario_errors`, `rig_input_errors`, `cli_exit_codes`; fuzzing
 //!   of the readers (`fuzz_scenario`, `fuzz_measured`, `fuzz_stl`, with
 //!   proptest: `PROPTEST_CASES=20000` for a long run).
-//! - Output and replay: `output_series`, `determinism_and_replay`.
+//! - Output and replay: `output_series`, `determinism_and_replay`,
+//!   `fault_tolerant_runs` (checkpoints, kills, signals), `run_cache_admin`
+//!   (the cache on disk: killed runs, list, prune).
 //! - Rigs: `direct_shear`, `push_test`, `cyclic_box`, `calibration`.
 //! - Comparison and diagnosis: `compare_metrics`, `compare_measured`,
 //!   `compare_rigs`, `diagnose`.
+//! - Many runs: `sweep` (its input), `slurm_executor` (against a Slurm
+//!   cluster on this machine, which `util::slurm` starts).
 
 mod util;
 
@@ -35,6 +39,7 @@ mod cyclic_box;
 mod determinism_and_replay;
 mod diagnose;
 mod direct_shear;
+mod fault_tolerant_runs;
 mod fuzz_measured;
 mod fuzz_scenario;
 mod fuzz_stl;
@@ -46,7 +51,10 @@ mod push_test;
 mod resting_and_bouncing;
 mod rig_input_errors;
 mod rolling_resistance;
+mod run_cache_admin;
 mod scenario_errors;
 mod shape_mass_properties;
 mod shape_scanned;
 mod shape_stl_errors;
+mod slurm_executor;
+mod sweep;
