@@ -1,7 +1,8 @@
 //! The Slurm executor against a real Slurm on this machine (one node, 2
-//! CPUs: `util::slurm`), on a tiny diagnosis of the quick direct shear box
-//! (one effect, three noise seeds, the fewest that give the diagnosis its
-//! four specimens, one round) and a 2 x 2 sweep on 2 seeds. The tests hold
+//! CPUs: `util::slurm`), on a tiny diagnosis of the quick push test (one
+//! effect, three noise seeds, the fewest that give the diagnosis its four
+//! specimens, one round; its runs take ~3 s, the quick shear box's ~12 s)
+//! and a 2 x 2 sweep of the quick direct shear box on 2 seeds. The tests hold
 //! both cores (Slurm's tasks run outside the test's core count) and run one
 //! at a time.
 
@@ -15,7 +16,13 @@ use std::time::{Duration, Instant};
 
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
+/// The tiny diagnosis's and the cancelled compare's scenario.
 fn scenario() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/push_test_quick.toml")
+}
+
+/// The sweep's scenario.
+fn direct_shear() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/direct_shear_quick.toml")
 }
 
@@ -23,7 +30,7 @@ fn scenario() -> PathBuf {
 fn lab_data() -> PathBuf {
     static DATA: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     DATA.get_or_init(|| {
-        let noisy = ["shear_stress_kPa", "vertical_displacement_mm"];
+        let noisy = ["lateral_force_kN"];
         measured("slurm", &scenario(), &["simulation.seed=99"], &noisy, 0.02)
     })
     .clone()
@@ -233,7 +240,7 @@ fn slurm_sweep_writes_the_table_and_its_plots() {
     let output = checked(
         ballast(cluster)
             .arg("sweep")
-            .arg(scenario())
+            .arg(direct_shear())
             .args(["--vary", "rig.normal_stress_kpa=50,100", "--vary", "rig.shear_velocity=0.1,0.15", "--seeds", "2"])
             .arg("--cache")
             .arg(dir.join("cache"))
@@ -274,7 +281,7 @@ fn no_sbatch_on_the_path_is_named() {
     let output = Command::new(env!("CARGO_BIN_EXE_ballast"))
         .env("PATH", "/nonexistent")
         .arg("sweep")
-        .arg(scenario())
+        .arg(direct_shear())
         .args(["--vary", "rig.normal_stress_kpa=50,100", "--executor", "slurm", "--cache"])
         .arg(dir.join("cache"))
         .arg("--out")
