@@ -461,9 +461,11 @@ fn simulated(
                             // ... and by how its shift varies between specimens,
                             // growing with the strength to its measured size at
                             // the end of the range.
-                            let v = e.interaction.get(i).map_or(0.0, |v| {
-                                e.family.shift_departures() * v * lab.specimen_factor
-                            }) * reach
+                            let v = e
+                                .interaction
+                                .get(i)
+                                .map_or(0.0, |v| e.family.shift_departures() * v * lab.specimen_factor)
+                                * reach
                                 * reach;
                             let xi: Real = rand_distr::StandardNormal.sample(&mut rng);
                             a + b + c + v.sqrt() * xi

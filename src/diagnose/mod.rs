@@ -396,7 +396,9 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         let first = r.ranking.first()?;
         let supported: Vec<&str> = r.ranking.iter().filter(|e| e.supported).map(|e| e.name.as_str()).collect();
         match (first.supported, &r.ambiguous_with) {
-            (true, Some(second)) => Some(format!("{} is supported but explains them hardly better than {second}", first.name)),
+            (true, Some(second)) => {
+                Some(format!("{} is supported but explains them hardly better than {second}", first.name))
+            }
             (false, _) if !supported.is_empty() => Some(format!(
                 "{} {} supported but ranked below {} (not supported)",
                 supported.join(", "),

@@ -652,7 +652,6 @@ pub fn evaluate(model: &ModelFeatures, reference: &Reference, precisions: &Preci
     CaseStat { baseline_chi2, effects }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
