@@ -392,15 +392,21 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             None => (r.family_p < calibration::LEAN_P).then_some(words),
         }
     });
+    // Supported effects that would account for the data (their misfit at
+    // their best strength within the floor) but are not the winner: the
+    // registry may hold the cause. One that leaves the data beyond the floor
+    // accounts for part of a misfit it does not explain (an oscillation no
+    // effect makes), and the verdict stays "unexplained".
     let contested = rounds.first().filter(|r| r.winner.is_none()).and_then(|r| {
         let first = r.ranking.first()?;
-        let supported: Vec<&str> = r.ranking.iter().filter(|e| e.supported).map(|e| e.name.as_str()).collect();
-        match (first.supported, &r.ambiguous_with) {
+        let accounts = |e: &&EffectResult| e.supported && e.error <= floor;
+        let supported: Vec<&str> = r.ranking.iter().filter(accounts).map(|e| e.name.as_str()).collect();
+        match (accounts(&first), &r.ambiguous_with) {
             (true, Some(second)) => {
                 Some(format!("{} is supported but explains them hardly better than {second}", first.name))
             }
             (false, _) if !supported.is_empty() => Some(format!(
-                "{} {} supported but ranked below {} (not supported)",
+                "{} {} supported and within the floor at best but ranked below {}",
                 supported.join(", "),
                 if supported.len() == 1 { "is" } else { "are" },
                 first.name
