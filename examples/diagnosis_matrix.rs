@@ -17,8 +17,9 @@
 //! supported), the share ranked first, the share of detected cases whose
 //! interval holds the truth and whose misfit with the effect on falls
 //! within the floor; below the limit, the share of "cannot tell" (and how
-//! many found the hidden effect anyway, or said "agrees"); and a
-//! table of every case. Options: `--rigs direct_shear,push_test,cyclic_box,direct_shear_multi`,
+//! many found the hidden effect anyway, or said "agrees"), once with the
+//! cases split by the first null's limits and once by the limit each case's
+//! own diagnosis states; and a table of every case. Options: `--rigs direct_shear,push_test,cyclic_box,direct_shear_multi`,
 //! `--nulls N` (20), `--seeds N` (hidden cases per effect and strength, 2),
 //! `--lab-seed S` (first lab seed, 5000), `--out DIR`, `--quick` (a handful).
 
