@@ -73,8 +73,10 @@ fn wait_for_checkpoint(child: &mut Child, out: &Path, min_rows: usize) {
 /// tolerance.
 #[test]
 fn sigkilled_run_resumes_bitwise_equal_to_the_unbroken_run() {
-    let _cores = Cores::take(1);
+    // The specimen first: its preparation takes a core of its own, and
+    // taking it while holding one deadlocks two tests that each hold one.
     let specimen = specimen().to_str().unwrap();
+    let _cores = Cores::take(1);
     let unbroken = scratch("fault_unbroken");
     checked(ballast_run(&unbroken, &["--resume", specimen]).output().unwrap());
     let killed = scratch("fault_killed");
@@ -103,8 +105,10 @@ fn sigkilled_run_resumes_bitwise_equal_to_the_unbroken_run() {
 /// hash.
 #[test]
 fn sigterm_writes_a_checkpoint_and_prints_how_to_resume() {
-    let _cores = Cores::take(1);
+    // The specimen first: its preparation takes a core of its own, and
+    // taking it while holding one deadlocks two tests that each hold one.
     let specimen = specimen().to_str().unwrap();
+    let _cores = Cores::take(1);
     let unbroken = scratch("fault_term_unbroken");
     checked(ballast_run(&unbroken, &["--resume", specimen]).output().unwrap());
     let out = scratch("fault_term");
