@@ -45,9 +45,9 @@ pub struct EffectRuns {
     /// of its range on, prepared alike (how far such a trial drifts from the
     /// baseline's specimen).
     pub probe: Option<Evaluation>,
-    /// For trials that continue the baseline's specimen: the end strengths
-    /// on other specimens, (strength, index into the round's other
-    /// specimens, run).
+    /// The end strengths (and, for trials that prepare their own specimen,
+    /// the strengths next to them) on other specimens, (strength, index
+    /// into the round's other specimens, run).
     pub spread: Vec<(f64, usize, Evaluation)>,
 }
 
@@ -186,8 +186,10 @@ fn effect_runs(
     let spread: Vec<(f64, usize, Evaluation)> = if ends.is_empty() {
         Vec::new()
     } else {
+        let ends: Vec<f64> = ends.iter().map(|(s, _)| *s).collect();
+        let strengths = if specimen == TrialSpecimen::Fresh { with_neighbours(&axis, &grid, &ends) } else { ends };
         let jobs: Vec<(f64, usize)> =
-            ends.iter().flat_map(|(s, _)| (0..spread_on.len()).map(move |k| (*s, k))).collect();
+            strengths.iter().flat_map(|s| (0..spread_on.len()).map(move |k| (*s, k))).collect();
         jobs.par_iter()
             .filter_map(|&(s, k)| {
                 let result = match specimen {
@@ -207,6 +209,26 @@ fn effect_runs(
     EffectRuns { name: effect.name(), axis, specimen, reference: reference.and_then(Result::ok), trials, probe, spread }
 }
 
+/// The end strengths and, for each, the tried strength next to it on its
+/// side. Where an effect prepares its own specimens, its scatter under the
+/// effect is measured at both: at an end the response can sit on a ceiling
+/// with no scatter left. Measured on the cyclic box (wall friction, four
+/// specimens each): at 0 every sleeper stops at 70-73 mm (its bed pushed
+/// out from under it), at 0.12 (the neighbour) they settle 25-47 mm, at
+/// 0.22 22-30 mm, and labs in between (0.04-0.09) scatter like the
+/// neighbour, not the end.
+fn with_neighbours(axis: &Axis, grid: &[f64], ends: &[f64]) -> Vec<f64> {
+    let mut out: Vec<f64> = ends.to_vec();
+    for &end in ends {
+        let side = axis.fraction(end).signum();
+        let inner = grid.iter().copied().filter(|&s| axis.fraction(s) * side > 0.0 && s != end);
+        if let Some(s) = inner.max_by(|a, b| axis.fraction(*a).abs().total_cmp(&axis.fraction(*b).abs())) {
+            out.push(s);
+        }
+    }
+    out
+}
+
 /// The variant `overrides` on `count` new specimens, seeds `seed + 1`
 /// onwards, in parallel (labelled `{label}seed{n}`).
 pub fn other_seeds(
@@ -223,4 +245,24 @@ pub fn other_seeds(
             evaluator.evaluate(&format!("{label}seed{}", seed + k), &set, None)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnose::effect::Scale;
+
+    /// Wall friction from 0.4 over [0, 0.7]: the ends 0 and 0.7 and their
+    /// neighbours on each side's grid (0.12 below, 0.61 above).
+    #[test]
+    fn each_end_brings_its_neighbour_on_its_own_side() {
+        let axis = Axis { scale: Scale::Linear, lo: 0.0, hi: 0.7, off: 0.4 };
+        let grid = axis.grid();
+        let got = with_neighbours(&axis, &grid, &[0.0, 0.7]);
+        let want = [0.0, 0.7, 0.12, 0.61];
+        assert_eq!(got.len(), want.len(), "{got:?}");
+        assert!(got.iter().zip(want).all(|(g, w)| (g - w).abs() < 1e-12), "{got:?}");
+        // A side of one tried strength has no neighbour.
+        assert_eq!(with_neighbours(&axis, &[0.7], &[0.7]), vec![0.7]);
+    }
 }

@@ -355,10 +355,11 @@ impl ModelFeatures {
 }
 
 /// How a smoothed effect's shift varies between specimens: per feature, how
-/// far the specimens prepared under it at an end strength (its trial and the
-/// extra seeds) scatter beyond the specimens at "off" (their variance less
-/// `scatter`, at least 0; the larger over the end strengths; empty where no
-/// end strength ran on more than one specimen). A specimen's response to an
+/// far the specimens prepared under it at a strength (its trial and the
+/// extra seeds, at each end and the strength next to it) scatter beyond the
+/// specimens at "off" (their variance less `scatter`, at least 0; the
+/// largest over those strengths; empty where none ran on more than one
+/// specimen). A specimen's response to an
 /// effect varies too, and where the effect makes specimens scatter more than
 /// at "off" the baseline's scatter understates a lab's: measured on the push
 /// test, peak force at rolling resistance 0 scatters with sd ~0.7 kN (four
