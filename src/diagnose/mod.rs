@@ -32,6 +32,7 @@ pub mod linalg;
 pub mod model;
 pub mod noise;
 pub mod power;
+pub mod refine;
 pub mod report;
 pub mod smoother;
 pub mod statistic;
