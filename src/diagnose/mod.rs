@@ -32,7 +32,6 @@ pub mod linalg;
 pub mod model;
 pub mod noise;
 pub mod power;
-pub mod refine;
 pub mod report;
 pub mod smoother;
 pub mod statistic;

@@ -18,8 +18,6 @@
 use super::effect::{Effect, TrialSpecimen, trial_specimen};
 use super::evaluate::{Evaluation, Evaluator};
 use super::grid::Axis;
-use super::refine;
-use crate::compare::rig::MainCurve;
 use crate::replay::checkpoint_packing_hash;
 use crate::scenario::LoadedScenario;
 use rayon::prelude::*;
@@ -40,8 +38,8 @@ pub struct EffectRuns {
     /// For trials that continue a shared specimen: its own run at "off"
     /// (the preparation), which they are referred to.
     pub reference: Option<Evaluation>,
-    /// (strength, run) at each strength of `axis.grid()` and those added
-    /// where the response is steep, ascending; Err says why a run failed (a blow-up at the stiffest contacts, say).
+    /// (strength, run) at each strength of `axis.grid()`; Err says why a
+    /// run failed (a blow-up at the stiffest contacts, say).
     pub trials: Vec<(f64, Result<Evaluation, String>)>,
     /// For trials that prepare their own specimen: the effect a millionth
     /// of its range on, prepared alike (how far such a trial drifts from the
@@ -103,17 +101,14 @@ pub fn run_round(
     );
     let others = others?;
     let spread_on = if spread { &others[..SPREAD_SPECIMENS.min(others.len())] } else { &[][..] };
-    let scatter_of: Vec<&Evaluation> = std::iter::once(&current).chain(&others).collect();
     let effects = effects
         .par_iter()
-        .map(|e| effect_runs(evaluator, *e, model, specimen.as_deref(), spread_on, &scatter_of))
+        .map(|e| effect_runs(evaluator, *e, model, specimen.as_deref(), spread_on))
         .collect::<Vec<_>>();
     Ok(ModelRuns { current, others, probe: probe?, effects })
 }
 
-/// One effect's trials (and probe, where they prepare their own specimen),
-/// with trials added where its response changes most (`refine`, judged against
-/// the scatter of `specimens`: the current model on each seed).
+/// One effect's trials (and probe, where they prepare their own specimen).
 ///
 /// Whether the effect acts during the preparation is read off the runs, not
 /// assumed: the strength at each end of its range is prepared afresh with
@@ -128,7 +123,6 @@ fn effect_runs(
     model: &LoadedScenario,
     baseline: Option<&Path>,
     spread_on: &[Evaluation],
-    specimens: &[&Evaluation],
 ) -> EffectRuns {
     let (lo, hi) = effect.range(model);
     let axis = Axis { scale: effect.scale(), lo, hi, off: effect.off(model) };
@@ -172,7 +166,7 @@ fn effect_runs(
         (_, Some(prepared)) => prepared.as_ref().map(|e| e.specimen.clone()).map_err(Clone::clone),
         _ => Ok(None),
     };
-    let mut trials: Vec<(f64, Result<Evaluation, String>)> = grid
+    let trials: Vec<(f64, Result<Evaluation, String>)> = grid
         .par_iter()
         .map(|&s| {
             if let Some((_, done)) = ends.iter().find(|(e, _)| *e == s) {
@@ -181,39 +175,6 @@ fn effect_runs(
             (s, start.clone().and_then(|from| run(s, from.as_deref())))
         })
         .collect();
-    if specimen == TrialSpecimen::Fresh && axis.scale != super::effect::Scale::Levels {
-        let main_curves = |e: &Evaluation| -> Vec<MainCurve> {
-            e.curves.iter().filter_map(|c| evaluator.rig.main_curve(c)).collect()
-        };
-        let scatter: Vec<Vec<MainCurve>> = specimens.iter().map(|e| main_curves(e)).collect();
-        let scatter_refs: Vec<&[MainCurve]> = scatter.iter().map(Vec::as_slice).collect();
-        // "Off" is the run the trials are referred to: the shared specimen's
-        // own, or the current model's.
-        let off =
-            reference.as_ref().and_then(|r| r.as_ref().ok()).map(main_curves).or_else(|| scatter.first().cloned());
-        if let (Some(sd), Some(off)) = (refine::specimen_sd(&scatter_refs), off) {
-            for _ in 0..refine::ROUNDS {
-                let ran: Vec<(f64, Vec<MainCurve>)> =
-                    trials.iter().filter_map(|(s, r)| r.as_ref().ok().map(|e| (axis.to(*s), main_curves(e)))).collect();
-                let nodes: Vec<refine::Node> = std::iter::once(refine::Node { x: axis.origin(), curves: &off })
-                    .chain(ran.iter().map(|(x, c)| refine::Node { x: *x, curves: c }))
-                    .collect();
-                let added = refine::coarse_gaps(&nodes, axis.origin(), sd);
-                if added.is_empty() {
-                    break;
-                }
-                let more: Vec<(f64, Result<Evaluation, String>)> = added
-                    .par_iter()
-                    .map(|&x| {
-                        let s = axis.from(x);
-                        (s, start.clone().and_then(|from| run(s, from.as_deref())))
-                    })
-                    .collect();
-                trials.extend(more);
-            }
-            trials.sort_by(|a, b| a.0.total_cmp(&b.0));
-        }
-    }
     let probe = (specimen == TrialSpecimen::Fresh && effect.scale() != super::effect::Scale::Levels)
         .then(|| {
             let direction = axis.sides().first().copied().unwrap_or(1.0).signum();
