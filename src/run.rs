@@ -196,7 +196,7 @@ fn run_in(pool: &rayon::ThreadPool, loaded: &LoadedScenario, options: &RunOption
         series.write_row(&row)?;
         schedule.series_rows += 1;
     }
-    if status == "completed" && !matches!(rig, Rig::Settle(_)) {
+    if status == "completed" && !rig.completes_at_duration() {
         status = "time limit reached before the test finished (raise simulation.duration)";
     }
     if !options.records_only {

@@ -4,7 +4,7 @@
 //! can fix the file.
 
 use super::curve::{Curve, CurveKey};
-use super::rig::RigKind;
+use super::rig::{MainSampling, RigKind};
 use crate::error::{InputError, InputResult};
 use crate::math::Real;
 use crate::output::{Channel, Series, unit_factor};
@@ -207,8 +207,8 @@ pub(super) fn same_key(a: &Curve, b: &Curve) -> bool {
 }
 
 /// Checks what every compared curve must satisfy: the rig's independent
-/// variable and a main channel, finite values (cycles of the cyclic box up
-/// to [`RigKind::MAX_CYCLE`]), at least two rows and an
+/// variable and a main channel, finite values (whole cycles up to the
+/// rig's [`MainSampling::WholeCycles`] bound), at least two rows and an
 /// independent variable that advances and never decreases (rows at equal
 /// abscissa are fine: a run holds still while it applies the normal load).
 pub(super) fn validate_curve(rig: RigKind, curve: &Curve) -> InputResult<()> {
@@ -233,16 +233,15 @@ pub(super) fn validate_curve(rig: RigKind, curve: &Curve) -> InputResult<()> {
         }
     }
     let column = independent.column();
-    if rig == RigKind::CyclicBox
-        && let Some(k) = x.iter().position(|&n| n > RigKind::MAX_CYCLE)
+    if let MainSampling::WholeCycles { max, .. } = rig.main_sampling()
+        && let Some(k) = x.iter().position(|&n| n > max)
     {
         return Err(InputError::new(
             file,
             format!("data row {}, column '{column}'", curve.row(k)),
             format!(
                 "value {:?} is past the largest cycle compared, {:e}: the settlement is compared at every whole cycle",
-                x[k],
-                RigKind::MAX_CYCLE
+                x[k], max
             ),
         ));
     }

@@ -17,7 +17,7 @@ pub mod smoothing;
 pub use curve::{Curve, CurveKey};
 pub use measured::{Conversion, MeasuredData};
 pub use report::{Comparison, CurveComparison, Headline};
-pub use rig::RigKind;
+pub use rig::{Comparable, Declared, Metric, Phase, RigKind, Role};
 
 use crate::curve::{interpolate, lrf35};
 use crate::math::Real;
@@ -144,27 +144,28 @@ fn compare_curve(rig: RigKind, simulated: &Curve, measured: &Curve) -> anyhow::R
         error: Difference::relative(simulated_peak.value, measured_peak.value),
     };
     let channels = rig.compared().iter().filter_map(|channel| channel_fit(rig, channel, simulated, measured)).collect();
-    let normal_stress = (rig == RigKind::DirectShear)
-        .then(|| {
-            Some(Difference::relative(
-                peak_normal_stress(rig, simulated, simulated_peak.at)?,
-                peak_normal_stress(rig, measured, measured_peak.at)?,
-            ))
-        })
-        .flatten();
-    let lrf35 = (rig == RigKind::PushTest)
-        .then(|| {
-            Some(Difference::relative(
-                lrf35(&simulated_main.x, &simulated_main.y)?,
-                lrf35(&measured_main.x, &measured_main.y)?,
-            ))
-        })
-        .flatten();
-    let cycle_ranges = if rig == RigKind::CyclicBox {
-        metrics::settlement_by_cycle_range(&aligned.x, &aligned.simulated, &aligned.measured)
-    } else {
-        Vec::new()
-    };
+    // The rig's own metrics, as it declares them.
+    let mut normal_stress = None;
+    let mut lrf35_error = None;
+    let mut cycle_ranges = Vec::new();
+    for metric in rig.metrics() {
+        match *metric {
+            Metric::PeakNormalStress { channel } => {
+                let channel = channel.channel();
+                normal_stress = peak_normal_stress(rig, &channel, simulated, simulated_peak.at)
+                    .zip(peak_normal_stress(rig, &channel, measured, measured_peak.at))
+                    .map(|(s, m)| Difference::relative(s, m));
+            }
+            Metric::Lrf35 => {
+                lrf35_error = lrf35(&simulated_main.x, &simulated_main.y)
+                    .zip(lrf35(&measured_main.x, &measured_main.y))
+                    .map(|(s, m)| Difference::relative(s, m));
+            }
+            Metric::CycleRanges => {
+                cycle_ranges = metrics::settlement_by_cycle_range(&aligned.x, &aligned.simulated, &aligned.measured)
+            }
+        }
+    }
     let phases = phases(&Pair { rig, simulated, measured, aligned: &aligned });
     let label = measured.label();
     Ok(CurveComparison {
@@ -177,7 +178,7 @@ fn compare_curve(rig: RigKind, simulated: &Curve, measured: &Curve) -> anyhow::R
         peak,
         channels,
         normal_stress,
-        lrf35,
+        lrf35: lrf35_error,
         cycle_ranges,
         phases,
     })
@@ -199,15 +200,15 @@ fn channel_fit(rig: RigKind, channel: &Channel, simulated: &Curve, measured: &Cu
     })
 }
 
-/// Normal stress (kPa) at the shear-stress peak: the `normal_stress_kPa`
-/// channel there, or else the curve key when it is a stress.
-fn peak_normal_stress(rig: RigKind, curve: &Curve, at: Real) -> Option<Real> {
+/// Normal stress (kPa) at the main curve's peak: the rig's normal stress
+/// `channel` there, or else the curve key when it is a stress.
+fn peak_normal_stress(rig: RigKind, channel: &Channel, curve: &Curve, at: Real) -> Option<Real> {
     let x = curve.values(&rig.independent())?;
-    if let Some(sigma) = curve.values(&rig::normal_stress()) {
+    if let Some(sigma) = curve.values(channel) {
         return interpolate(x, sigma, at);
     }
     let key = curve.key()?;
-    Some(key.value * unit_factor(&key.channel.unit, "kPa")?)
+    Some(key.value * unit_factor(&key.channel.unit, &channel.unit)?)
 }
 
 /// Mohr–Coulomb envelopes through the peaks of the curves that have a

@@ -1,21 +1,16 @@
-//! What each rig's curves hold: the independent variable, the main channel
-//! that the headline compares point by point, and the channels compared or
-//! used beside it, each in the unit a comparison works in.
+//! What a rig declares for a comparison with measurements: its channels
+//! with their roles, the loading a curve key sets, how its main curve is
+//! taken, its phases and its own metrics. The rigs declare it
+//! ([`crate::rig::RigContract::comparison`]); [`RigKind`] is the handle into
+//! the rig registry that `compare` and `diagnose` read it through, so
+//! neither knows any rig by name.
 
 use super::curve::Curve;
 use crate::curve::interpolate;
 use crate::math::Real;
 use crate::output::Channel;
-use serde::Serialize;
-
-/// The rigs whose runs can be compared with measurements.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RigKind {
-    DirectShear,
-    PushTest,
-    CyclicBox,
-}
+use serde::{Serialize, Serializer};
+use std::fmt;
 
 /// What a channel is for in a comparison.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,14 +26,116 @@ pub enum Role {
     Context,
 }
 
-/// The direct shear normal stress, read at the peak for the Mohr–Coulomb line.
-pub fn normal_stress() -> Channel {
-    Channel::new("normal_stress", "kPa")
+/// A channel as a rig declares it: its name and the unit a comparison
+/// works in (empty: dimensionless). Plain data, so a declaration is a
+/// constant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Declared {
+    pub name: &'static str,
+    pub unit: &'static str,
 }
 
-/// The direct shear vertical displacement (dilation positive up).
-pub fn vertical_displacement() -> Channel {
-    Channel::new("vertical_displacement", "mm")
+impl Declared {
+    pub const fn new(name: &'static str, unit: &'static str) -> Declared {
+        Declared { name, unit }
+    }
+
+    pub fn channel(self) -> Channel {
+        Channel::new(self.name, self.unit)
+    }
+}
+
+/// The loading one run per measured curve takes from the curve's key.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurveKeySetting {
+    /// The column that tells a file's curves apart when none is named
+    /// (`target_normal_stress_kPa`).
+    pub column: Declared,
+    /// The scenario setting a key sets (`rig.normal_stress_kpa`), and the unit it takes.
+    pub setting: &'static str,
+    pub unit: &'static str,
+    /// The measured channel that must agree with the scenario's setting in
+    /// a file of one curve without a key (`normal_stress_kPa`).
+    pub measured: Declared,
+}
+
+/// How the main curve is taken from a curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MainSampling {
+    /// As sampled.
+    AsSampled,
+    /// The main channel at each whole value N of the independent variable
+    /// (a cycle count), named `column`, so that a trace sampled many times
+    /// a cycle and a lab file of one row per cycle compare alike. `max`
+    /// bounds N: the curve holds a point per whole cycle, so a cycle
+    /// column of 1e308 would ask for more memory than there is.
+    WholeCycles { column: Declared, max: Real },
+}
+
+/// A phase of a rig's main curve, measured alike on both curves with
+/// windows the measured curve sets ([`super::phases`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Phase {
+    /// The least-squares slope from the start to where the smoothed
+    /// measured curve reaches 30 % of its rise to its peak.
+    Stiffness { name: &'static str, unit: &'static str },
+    /// The peak of the smoothed curve.
+    Peak { name: &'static str, unit: &'static str },
+    /// The mean over the last [`super::phases::RESIDUAL_FRACTION`] of the
+    /// range, when that lies past the measured peak (a residual).
+    Residual { name: &'static str, unit: &'static str },
+    /// The net change of the rig's secondary channel between the smoothed
+    /// ends, relative to the smoothed measured range (the net value of a
+    /// contract-then-dilate curve can be near zero).
+    SecondaryChange { name: &'static str, unit: &'static str },
+    /// The mean between two abscissae (`from` None: from the start, at 0
+    /// or later), where the curves reach `to`.
+    MeanBetween { name: &'static str, unit: &'static str, from: Option<Real>, to: Real },
+    /// The smoothed value (half-width `half_width`) at the last sample at
+    /// or before `at`, named with that sample's abscissa (`{name} 10`).
+    ValueBy { name: &'static str, unit: &'static str, at: Real, half_width: Real },
+    /// The slope against log10 of the abscissa over the later half of the
+    /// range (from 1 up), where it has three samples or more.
+    LogSlope { name: &'static str, unit: &'static str },
+}
+
+/// A metric of a rig's own, beside the phases.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Metric {
+    /// The normal stress at the main curve's peak, for the Mohr–Coulomb
+    /// envelope: this channel there, or else the curve key when it is a stress.
+    PeakNormalStress { channel: Declared },
+    /// LRF3.5 of the main curves ([`crate::curve::lrf35`]).
+    Lrf35,
+    /// The main curve's error by cycle range ([`super::metrics::settlement_by_cycle_range`]).
+    CycleRanges,
+}
+
+/// Everything a rig declares for a comparison.
+#[derive(Debug, PartialEq)]
+pub struct Comparable {
+    /// The rig in words, for messages (`direct shear`).
+    pub title: &'static str,
+    /// Every channel the rig compares or reads, with its role (one
+    /// independent; main channels preferred first).
+    pub channels: &'static [(Declared, Role)],
+    /// A second curve read beside the main one, in the phases and the
+    /// diagnosis's features (the direct shear's vertical displacement).
+    pub secondary: Option<Declared>,
+    pub curve_key: Option<CurveKeySetting>,
+    pub main_sampling: MainSampling,
+    /// In the order they are reported.
+    pub phases: &'static [Phase],
+    pub metrics: &'static [Metric],
+}
+
+/// A rig whose runs can be compared with measurements: its name in the
+/// registry (the scenario's `kind`) and its declaration. Serialised as the
+/// name.
+#[derive(Clone, Copy)]
+pub struct RigKind {
+    name: &'static str,
+    declared: &'static Comparable,
 }
 
 /// A rig's main curve: the main channel against the independent variable.
@@ -51,53 +148,32 @@ pub struct MainCurve {
 }
 
 impl RigKind {
-    /// The rig for a scenario's rig name (`direct_shear`, `push_test`, `cyclic_box`).
+    pub(crate) fn new(name: &'static str, declared: &'static Comparable) -> RigKind {
+        RigKind { name, declared }
+    }
+
+    /// The rig for a scenario's rig name (`direct_shear`), if it can be compared.
     pub fn from_name(name: &str) -> Option<RigKind> {
-        [RigKind::DirectShear, RigKind::PushTest, RigKind::CyclicBox].into_iter().find(|rig| rig.name() == name)
+        RigKind::all().into_iter().find(|rig| rig.name() == name)
+    }
+
+    /// Every comparable rig, in registry order.
+    pub fn all() -> Vec<RigKind> {
+        crate::rig::registry::comparable_rigs()
     }
 
     pub fn name(self) -> &'static str {
-        match self {
-            RigKind::DirectShear => "direct_shear",
-            RigKind::PushTest => "push_test",
-            RigKind::CyclicBox => "cyclic_box",
-        }
+        self.name
     }
 
     /// The rig in words, for messages.
     pub fn title(self) -> &'static str {
-        match self {
-            RigKind::DirectShear => "direct shear",
-            RigKind::PushTest => "push test",
-            RigKind::CyclicBox => "cyclic box",
-        }
+        self.declared.title
     }
 
     /// Every channel the rig knows, with its role and comparison unit.
     pub fn channels(self) -> Vec<(Channel, Role)> {
-        match self {
-            RigKind::DirectShear => vec![
-                (Channel::new("shear_displacement", "mm"), Role::Independent),
-                (Channel::new("shear_stress", "kPa"), Role::Main),
-                (normal_stress(), Role::Context),
-                (vertical_displacement(), Role::Compared),
-                (Channel::dimensionless("coordination_number"), Role::Compared),
-                (Channel::dimensionless("porosity"), Role::Compared),
-            ],
-            RigKind::PushTest => vec![
-                (Channel::new("lateral_displacement", "mm"), Role::Independent),
-                (Channel::new("lateral_force", "kN"), Role::Main),
-            ],
-            RigKind::CyclicBox => vec![
-                (Channel::dimensionless("cycle"), Role::Independent),
-                // A per-cycle column is what box tests report; the raw trace
-                // gives the same per-cycle values at cycle ends.
-                (Channel::new("permanent_settlement", "mm"), Role::Main),
-                (Channel::new("settlement", "mm"), Role::Main),
-                (Channel::new("load", "kN"), Role::Compared),
-                (Channel::new("time", "s"), Role::Context),
-            ],
-        }
+        self.declared.channels.iter().map(|(declared, role)| (declared.channel(), *role)).collect()
     }
 
     pub fn independent(self) -> Channel {
@@ -113,53 +189,84 @@ impl RigKind {
         self.with_role(Role::Compared).collect()
     }
 
-    /// The column that tells a file's curves apart when none is named: one
-    /// direct shear run per target normal stress.
+    /// The second curve read beside the main one, if the rig has one.
+    pub fn secondary(self) -> Option<Channel> {
+        self.declared.secondary.map(Declared::channel)
+    }
+
+    pub fn phases(self) -> &'static [Phase] {
+        self.declared.phases
+    }
+
+    pub fn metrics(self) -> &'static [Metric] {
+        self.declared.metrics
+    }
+
+    pub fn main_sampling(self) -> MainSampling {
+        self.declared.main_sampling
+    }
+
+    /// The loading a curve key sets, if the rig takes one.
+    pub fn curve_key(self) -> Option<CurveKeySetting> {
+        self.declared.curve_key
+    }
+
+    /// The column that tells a file's curves apart when none is named.
     pub fn default_curve_column(self) -> Option<Channel> {
-        (self == RigKind::DirectShear).then(|| Channel::new("target_normal_stress", "kPa"))
+        self.declared.curve_key.map(|key| key.column.channel())
     }
 
     /// The scenario setting that a curve key of `channel` sets, with the
-    /// unit it takes: one direct shear run per target normal stress. None
-    /// for a column the rig cannot set.
+    /// unit it takes. None for a column the rig cannot set.
     pub fn curve_key_setting(self, channel: &Channel) -> Option<(&'static str, &'static str)> {
-        let target = self.default_curve_column()?;
-        (channel.name == target.name && crate::output::unit_factor(&channel.unit, &target.unit).is_some())
-            .then_some(("rig.normal_stress_kpa", "kPa"))
+        let key = self.declared.curve_key?;
+        (channel.name == key.column.name && crate::output::unit_factor(&channel.unit, key.column.unit).is_some())
+            .then_some((key.setting, key.unit))
     }
 
-    /// The largest cycle number a cyclic box curve may reach: its main curve
-    /// holds a point per whole cycle, so a cycle column of 1e308 would ask
-    /// for more memory than there is. Ten million is past any lab test
-    /// (they stop at a few million) and any run.
-    pub const MAX_CYCLE: Real = 1e7;
-
-    /// The curve the headline compares. For the cyclic box that is the
-    /// permanent settlement at each whole cycle N (the value at cycle = N, the
-    /// end of the cycle's unloading), so a trace sampled many times a cycle
-    /// and a lab file of one row per cycle compare alike.
+    /// The curve the headline compares (see [`MainSampling`]).
     pub fn main_curve(self, curve: &Curve) -> Option<MainCurve> {
         let x = curve.values(&self.independent())?;
         let (channel, y) = self.mains().into_iter().find_map(|channel| {
             let y = curve.values(&channel)?;
             Some((channel, y))
         })?;
-        if self != RigKind::CyclicBox {
+        let MainSampling::WholeCycles { column, .. } = self.main_sampling() else {
             return Some(MainCurve { column: channel.column(), x: x.to_vec(), y: y.to_vec() });
-        }
+        };
         let first = x.first()?.max(0.0).ceil() as i64;
         let last = x.last()?.floor() as i64;
-        let (cycles, settlement): (Vec<Real>, Vec<Real>) = (first..=last)
+        let (cycles, values): (Vec<Real>, Vec<Real>) = (first..=last)
             .filter_map(|n| {
                 let n = n as Real;
                 interpolate(x, y, n).map(|s| (n, s))
             })
             .unzip();
-        Some(MainCurve { column: Channel::new("permanent_settlement", "mm").column(), x: cycles, y: settlement })
+        Some(MainCurve { column: column.channel().column(), x: cycles, y: values })
     }
 
     fn with_role(self, role: Role) -> impl Iterator<Item = Channel> {
-        self.channels().into_iter().filter(move |(_, r)| *r == role).map(|(channel, _)| channel)
+        self.declared.channels.iter().filter(move |(_, r)| *r == role).map(|(declared, _)| declared.channel())
+    }
+}
+
+impl PartialEq for RigKind {
+    fn eq(&self, other: &RigKind) -> bool {
+        self.name == other.name
+    }
+}
+
+impl Eq for RigKind {}
+
+impl fmt::Debug for RigKind {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(self.name)
+    }
+}
+
+impl Serialize for RigKind {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name)
     }
 }
 
@@ -169,7 +276,9 @@ mod tests {
 
     #[test]
     fn rigs_are_found_by_their_scenario_name() {
-        for rig in [RigKind::DirectShear, RigKind::PushTest, RigKind::CyclicBox] {
+        let names: Vec<&str> = RigKind::all().into_iter().map(RigKind::name).collect();
+        assert_eq!(names, ["direct_shear", "push_test", "cyclic_box"]);
+        for rig in RigKind::all() {
             assert_eq!(RigKind::from_name(rig.name()), Some(rig));
             assert_eq!(serde_json::to_value(rig).unwrap(), rig.name());
         }

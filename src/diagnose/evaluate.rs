@@ -11,16 +11,16 @@ use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// The rig kind a scenario's rig is compared as (its `kind` tag).
+/// The comparison the scenario's rig declares, or an error naming the rigs that have one.
 pub fn rig_kind(scenario: &LoadedScenario) -> anyhow::Result<RigKind> {
-    let tag = toml::Value::try_from(&scenario.scenario.rig)
-        .ok()
-        .and_then(|v| v.get("kind").and_then(|k| k.as_str().map(String::from)))
-        .unwrap_or_default();
-    RigKind::from_name(&tag).with_context(|| {
+    let rig = &scenario.scenario.rig;
+    rig.comparison().with_context(|| {
+        let names: Vec<&str> = RigKind::all().into_iter().map(RigKind::name).collect();
         format!(
-            "{}: rig '{tag}' has no measured-data comparison; compare supports direct_shear, push_test, cyclic_box",
-            scenario.path.display()
+            "{}: rig '{}' has no measured-data comparison; compare supports {}",
+            scenario.path.display(),
+            rig.name(),
+            names.join(", ")
         )
     })
 }
@@ -157,33 +157,34 @@ fn curve_settings(rig: RigKind, loaded: &LoadedScenario, measured: &MeasuredData
         .collect()
 }
 
-/// A file of one direct shear curve without a key is run at the scenario's
-/// normal stress: its measured normal stress, where it has one, must agree.
+/// A file of one curve without a key is run at the scenario's loading (the
+/// direct shear's normal stress): its measured loading channel, where it
+/// has one, must agree.
 fn check_single_curve(rig: RigKind, loaded: &LoadedScenario, measured: &MeasuredData) -> anyhow::Result<()> {
-    let Some((setting, unit)) = rig.default_curve_column().and_then(|c| rig.curve_key_setting(&c)) else {
+    let Some(key) = rig.curve_key() else {
         return Ok(());
     };
-    let Some(sigma) = measured.curves().first().and_then(|c| c.values(&compare::rig::normal_stress())) else {
+    let (setting, unit) = (key.setting, key.unit);
+    let channel = key.measured.channel();
+    let Some(sigma) = measured.curves().first().and_then(|c| c.values(&channel)) else {
         return Ok(());
     };
-    let scenario_value = toml::Value::try_from(&loaded.scenario.rig)
-        .ok()
-        .and_then(|r| r.get(setting.trim_start_matches("rig."))?.as_float());
+    let scenario_value = loaded.scenario.rig.curve_key_value();
     let mut sorted = sigma.to_vec();
     sorted.sort_by(f64::total_cmp);
     let median = sorted[sorted.len() / 2];
     if let Some(expected) = scenario_value
         && (median - expected).abs() > 0.25 * expected.abs()
     {
-        let column = compare::rig::normal_stress().column();
         return Err(InputError::new(
             measured.file(),
-            format!("column '{column}'"),
+            format!("column '{}'", channel.column()),
             format!(
-                "the measured normal stress is about {median:.4} {unit}, but {} runs at {setting} = {expected}: \
+                "the measured {} is about {median:.4} {unit}, but {} runs at {setting} = {expected}: \
                  add a curve column ({}) or pass --set {setting}={median:.4}",
+                channel.name.replace('_', " "),
                 loaded.path.display(),
-                rig.default_curve_column().map(|c| c.column()).unwrap_or_default()
+                key.column.channel().column()
             ),
         )
         .into());

@@ -1,16 +1,15 @@
 //! The features a diagnosis compares: for each measured curve (one per
 //! curve key; the mean over its repeats), the rig's phase values
 //! ([`crate::compare::phases`]) and the main curve smoothed at five points
-//! of its range (and, for the direct shear, the vertical displacement at
-//! three), all fits over windows. Every curve, measured or simulated, is
-//! first resampled at the measured abscissae (the [`Layout`]), and the
+//! of its range (and the rig's secondary curve, such as the direct shear's
+//! vertical displacement, at three), all fits over windows. Every curve,
+//! measured or simulated, is first resampled at the measured abscissae (the [`Layout`]), and the
 //! windows are those the measured curve sets, so a run and the lab are
 //! measured alike: thinned or noisy lab data change the windows, not which
 //! side they favour. Features are values, not errors: a diagnosis compares
 //! their differences through their covariance (see `statistic`).
 
 use crate::compare::phases::PhaseWindows;
-use crate::compare::rig::vertical_displacement;
 use crate::compare::smoothing::local_linear;
 use crate::compare::{Curve, MeasuredData, RigKind};
 use crate::curve::interpolate;
@@ -19,8 +18,8 @@ use anyhow::{Context, bail};
 
 /// Fractions of the range where the main curve is sampled.
 const MAIN_SAMPLES: [Real; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];
-/// Fractions of the range where the direct shear's vertical displacement is sampled.
-const VERTICAL_SAMPLES: [Real; 3] = [0.3, 0.6, 0.9];
+/// Fractions of the range where the rig's secondary curve is sampled.
+const SECONDARY_SAMPLES: [Real; 3] = [0.3, 0.6, 0.9];
 /// Half-width of the smoothing at those points, as a fraction of the range.
 const SAMPLE_HALF_WIDTH: Real = 0.1;
 
@@ -34,12 +33,12 @@ struct Block {
     /// The measured abscissae (strictly increasing) inside the baseline's range.
     x: Vec<Real>,
     windows: PhaseWindows,
-    /// Whether the vertical displacement is compared (the lab has it).
-    vertical: bool,
+    /// Whether the rig's secondary curve is compared (the lab has it).
+    secondary: bool,
 }
 
 /// Curves resampled at a layout's abscissae: per block the main channel
-/// and, where compared, the vertical displacement.
+/// and, where compared, the secondary curve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sampled {
     pub blocks: Vec<SampledBlock>,
@@ -98,11 +97,11 @@ impl Layout {
                     rig.independent().column()
                 );
             }
-            let vertical = rig == RigKind::DirectShear
-                && repeats.iter().all(|r| r.values(&vertical_displacement()).is_some())
-                && model.values(&vertical_displacement()).is_some();
+            let secondary = rig.secondary().is_some_and(|channel| {
+                repeats.iter().all(|r| r.values(&channel).is_some()) && model.values(&channel).is_some()
+            });
             let placeholder = PhaseWindows::of(rig, &x, &vec![0.0; x.len()], None);
-            blocks.push(Block { key, label, column: first.column.clone(), x, windows: placeholder, vertical });
+            blocks.push(Block { key, label, column: first.column.clone(), x, windows: placeholder, secondary });
             repeats_of_block.push(repeats);
         }
         let mut layout = Layout { rig, blocks, names: Vec::new(), lab: Vec::new() };
@@ -152,9 +151,9 @@ impl Layout {
                 let curve = curve_of(k)?;
                 let main = self.rig.main_curve(curve)?;
                 let y = at(&main.x, &main.y, &block.x)?;
-                let v = if block.vertical {
+                let v = if block.secondary {
                     let x = curve.values(&self.rig.independent())?;
-                    Some(at(x, curve.values(&vertical_displacement())?, &block.x)?)
+                    Some(at(x, curve.values(&self.rig.secondary()?)?, &block.x)?)
                 } else {
                     None
                 };
@@ -196,8 +195,8 @@ impl Layout {
                 }
             };
             curve(&block.column, &s.y, &MAIN_SAMPLES);
-            if let Some(v) = &s.v {
-                curve(&vertical_displacement().column(), v, &VERTICAL_SAMPLES);
+            if let (Some(v), Some(channel)) = (&s.v, self.rig.secondary()) {
+                curve(&channel.column(), v, &SECONDARY_SAMPLES);
             }
         }
         out.retain(|(_, v)| v.is_finite());

@@ -18,6 +18,7 @@
 //! 2 d < z < top - 2 d, `solid_fraction_core`) is reported as well: it is free
 //! of the top and floor layers' loose packing.
 
+use super::contract::RigContract;
 use super::parts::{PlateServo, box_walls, cuboid};
 use super::rest;
 use super::{Announced, PlotSpec};
@@ -100,7 +101,52 @@ pub struct BulkDensity {
 }
 
 impl BulkDensity {
-    pub fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &BulkDensitySpec) -> InputResult<Self> {
+    /// Height of the plate's underside, m.
+    fn plate_z(&self, world: &World) -> Real {
+        world.structures.body(self.plate.structure).position().translation.z + self.plate_bottom
+    }
+
+    /// Puts the plate just above the highest stone (the servo then presses).
+    fn lower_plate_onto_pack(&mut self, world: &mut World) {
+        let s = &world.stones;
+        let top = s.ball_position.iter().zip(&s.ball_radius).map(|(p, r)| p.z + r).fold(0.0, Real::max);
+        let mut pose = *world.structures.body(self.plate.structure).position();
+        pose.translation.z = top + 1e-3 - self.plate_bottom;
+        world.set_structure_pose(self.plate.structure, pose);
+        self.pressing = true;
+    }
+
+    /// The pack now: top, stones over the footprint, volumes.
+    pub fn pack(&self, world: &World) -> Pack {
+        let (l, w) = (self.spec.length, self.spec.width);
+        let top = if self.pressing && self.phase >= Phase::Compact && self.spec.compaction_stress_kpa.is_some() {
+            self.plate_z(world)
+        } else {
+            mean_top(world, l, w)
+        };
+        let s = &world.stones;
+        let inside: Vec<usize> = (0..s.len())
+            .filter(|&b| (0.0..=l).contains(&s.position[b].x) && (0.0..=w).contains(&s.position[b].y))
+            .collect();
+        Pack {
+            top,
+            stones: inside.len(),
+            mass: inside.iter().map(|&b| s.mass[b]).sum(),
+            volume: inside.iter().map(|&b| world.solid_volume(b)).sum(),
+            container_volume: l * w * top,
+        }
+    }
+}
+
+impl RigContract for BulkDensity {
+    type Spec = BulkDensitySpec;
+
+    fn check(spec: &Self::Spec, loaded: &LoadedScenario) -> InputResult<()> {
+        spec.check(loaded)?;
+        spec.check_fills(loaded)
+    }
+
+    fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &BulkDensitySpec) -> InputResult<Self> {
         spec.check(loaded)?;
         let wall = built.material(&spec.wall_material).expect("checked: a material");
         let world = &mut built.world;
@@ -141,7 +187,7 @@ impl BulkDensity {
 
     /// Takes the compaction parameters of `spec`, keeping the settled pack:
     /// a run resumed from specimen.bin may press it to another stress.
-    pub fn reconfigure(&mut self, spec: &BulkDensitySpec) {
+    fn reconfigure(&mut self, spec: &BulkDensitySpec) {
         let changed = spec.compaction_stress_kpa != self.spec.compaction_stress_kpa;
         self.spec.compaction_stress_kpa = spec.compaction_stress_kpa;
         self.spec.servo_max_velocity = spec.servo_max_velocity;
@@ -157,43 +203,7 @@ impl BulkDensity {
         }
     }
 
-    /// Height of the plate's underside, m.
-    fn plate_z(&self, world: &World) -> Real {
-        world.structures.body(self.plate.structure).position().translation.z + self.plate_bottom
-    }
-
-    /// Puts the plate just above the highest stone (the servo then presses).
-    fn lower_plate_onto_pack(&mut self, world: &mut World) {
-        let s = &world.stones;
-        let top = s.ball_position.iter().zip(&s.ball_radius).map(|(p, r)| p.z + r).fold(0.0, Real::max);
-        let mut pose = *world.structures.body(self.plate.structure).position();
-        pose.translation.z = top + 1e-3 - self.plate_bottom;
-        world.set_structure_pose(self.plate.structure, pose);
-        self.pressing = true;
-    }
-
-    /// The pack now: top, stones over the footprint, volumes.
-    pub fn pack(&self, world: &World) -> Pack {
-        let (l, w) = (self.spec.length, self.spec.width);
-        let top = if self.pressing && self.phase >= Phase::Compact && self.spec.compaction_stress_kpa.is_some() {
-            self.plate_z(world)
-        } else {
-            mean_top(world, l, w)
-        };
-        let s = &world.stones;
-        let inside: Vec<usize> = (0..s.len())
-            .filter(|&b| (0.0..=l).contains(&s.position[b].x) && (0.0..=w).contains(&s.position[b].y))
-            .collect();
-        Pack {
-            top,
-            stones: inside.len(),
-            mass: inside.iter().map(|&b| s.mass[b]).sum(),
-            volume: inside.iter().map(|&b| world.solid_volume(b)).sum(),
-            container_volume: l * w * top,
-        }
-    }
-
-    pub fn drive(&mut self, world: &mut World) {
+    fn drive(&mut self, world: &mut World) {
         let energy = super::repose::translational_energy(world);
         self.peak_kinetic = self.peak_kinetic.max(energy);
         let elapsed = world.time - self.phase_start;
@@ -230,11 +240,11 @@ impl BulkDensity {
     }
 
     /// True once, when the deposited stones are at rest (before compaction).
-    pub fn specimen_ready(&mut self) -> bool {
+    fn specimen_ready(&mut self) -> bool {
         self.announced.first_time(self.phase > Phase::Settle)
     }
 
-    pub fn channels(&self) -> Vec<Channel> {
+    fn channels(&self) -> Vec<Channel> {
         vec![
             Channel::new("kinetic_energy", "J"),
             Channel::new("top_height", "mm"),
@@ -245,7 +255,7 @@ impl BulkDensity {
     }
 
     /// Every row: deposition, settling and compaction are the test.
-    pub fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
+    fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
         let pack = self.pack(world);
         let stress = if self.pressing { self.plate.stress(world) } else { 0.0 };
         Some(vec![
@@ -257,11 +267,11 @@ impl BulkDensity {
         ])
     }
 
-    pub fn done(&self, _world: &World) -> bool {
+    fn done(&self, _world: &World) -> bool {
         self.phase == Phase::Done
     }
 
-    pub fn summary(&self, world: &World) -> serde_json::Value {
+    fn summary(&self, world: &World) -> serde_json::Value {
         let pack = self.pack(world);
         let s = &world.stones;
         let d =
@@ -302,7 +312,7 @@ impl BulkDensity {
         })
     }
 
-    pub fn plots(&self) -> Vec<PlotSpec> {
+    fn plots(&self) -> Vec<PlotSpec> {
         vec![
             PlotSpec {
                 file: "bulk_density.svg".into(),

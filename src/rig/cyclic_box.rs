@@ -25,11 +25,13 @@
 //!   pulses the end of the rest, for a train passage the trough after the
 //!   axle. A cycle is `LoadFunction::cycles_at`: one period, or one axle.
 
+use super::contract::RigContract;
 use super::parts::{box_walls, cap_downward_speed, cuboid};
 use super::preparation::{HeldLaws, Preparation};
 use super::rails::Rails;
 use super::rest;
 use super::{Announced, PlotSpec};
+use crate::compare::rig::{Comparable, Declared, MainSampling, Metric, Phase as CurvePhase, Role};
 use crate::error::InputResult;
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
@@ -138,148 +140,10 @@ pub struct CyclicBox {
     records: Vec<CycleRecord>,
     announced: Announced,
     /// The scenario's laws, held back while preparing with `preparation_friction`.
-    pub(super) test_laws: Option<HeldLaws>,
+    test_laws: Option<HeldLaws>,
 }
 
 impl CyclicBox {
-    pub fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &CyclicBoxSpec) -> InputResult<Self> {
-        spec.check(&loaded.path)?;
-        spec.check_scenario(loaded)?;
-        let wall = built.material(&spec.wall_material).expect("checked material");
-        let sleeper_material = built.material(&spec.sleeper_material).expect("checked material");
-        let fill_top = loaded.scenario.fills.iter().filter_map(|f| f.region.map(|r| r[1][2])).fold(0.0, Real::max);
-        let test_laws = spec.preparation_friction.map(|friction| {
-            HeldLaws::hold(loaded, &mut built.world, Preparation::StoneFriction { friction, keep_rolling: true })
-        });
-        let world = &mut built.world;
-        let (l, w) = (spec.length, spec.width);
-        let wall_top = spec.height.max(fill_top);
-        world.add_structure(
-            "box",
-            Motion::Fixed,
-            Pose::IDENTITY,
-            box_walls(Vec3::ZERO, Vec3::new(l, w, wall_top), true),
-            wall,
-            0.0,
-        );
-        // Sleepers wait above the deposition region, locked and without
-        // contacts, until the stones have settled.
-        let [sx, sy, sz] = spec.sleeper_size;
-        let first_x = 0.5 * (l - spec.row_length()) + 0.5 * sx;
-        let wait = wall_top + 0.1 * sz;
-        let mut sleepers = Vec::with_capacity(spec.sleepers);
-        for i in 0..spec.sleepers {
-            let x = first_x + i as Real * (sx + spec.sleeper_gap);
-            let y = 0.5 * w;
-            let part = cuboid(Vec3::new(x, y, wait + 0.5 * sz), Vec3::new(0.5 * sx, 0.5 * sy, 0.5 * sz));
-            let name = if spec.sleepers == 1 { "sleeper".to_string() } else { format!("sleeper_{i}") };
-            let k = world.add_structure(
-                &name,
-                Motion::Dynamic,
-                Pose::IDENTITY,
-                vec![part],
-                sleeper_material,
-                spec.sleeper_density,
-            );
-            let body = world.structures.body_mut(k);
-            body.set_enabled_translations(false, false, false, true);
-            body.lock_rotations(true, true);
-            world.set_structure_enabled(k, false);
-            sleepers.push(Sleeper { structure: k, bottom: wait, x, y, z0: 0.0 });
-        }
-        // The compaction plate: the box's plan less a small inset, above the
-        // sleepers, as heavy as a sleeper-material slab a tenth of the box wide.
-        let plate_bottom = wait + 1.2 * sz;
-        let inset = 0.002 * l.max(w);
-        let plate_area = (l - 2.0 * inset) * (w - 2.0 * inset);
-        let plate = spec.compaction_stress_kpa.map(|_| {
-            let thickness = 0.1 * l.min(w);
-            let part = cuboid(
-                Vec3::new(0.5 * l, 0.5 * w, plate_bottom + 0.5 * thickness),
-                Vec3::new(0.5 * l - inset, 0.5 * w - inset, 0.5 * thickness),
-            );
-            let k = world.add_structure(
-                "compaction_plate",
-                Motion::Dynamic,
-                Pose::IDENTITY,
-                vec![part],
-                wall,
-                spec.sleeper_density,
-            );
-            let body = world.structures.body_mut(k);
-            body.set_enabled_translations(false, false, false, true);
-            body.lock_rotations(true, true);
-            world.set_structure_enabled(k, false);
-            Sleeper { structure: k, bottom: plate_bottom, x: 0.5 * l, y: 0.5 * w, z0: 0.0 }
-        });
-        let rails = spec.rails.as_ref().map(|rails| {
-            let material = built.material(&rails.material).expect("checked material");
-            let structures: Vec<usize> = sleepers.iter().map(|s| s.structure).collect();
-            let above_plate = plate_bottom + 0.1 * l.min(w) + 0.1 * sz;
-            Rails::add(&mut built.world, rails, &spec.sleeper_row(), &structures, material, above_plate)
-        });
-        Ok(CyclicBox {
-            spec: spec.clone(),
-            phase: Phase::Settle,
-            sleepers,
-            plate,
-            plate_area,
-            compacted_height: None,
-            compaction_at_rest: None,
-            phase_times: Vec::new(),
-            phase_start: 0.0,
-            peak_kinetic: 0.0,
-            preload_at_rest: None,
-            rails,
-            seat_loads_at_rest: Vec::new(),
-            stone_support_at_rest: 0.0,
-            pack_height: 0.0,
-            cycle_start: 0.0,
-            load_now: 0.0,
-            load_scale: 0.0,
-            cycle_index: 0,
-            cycle_min_load: Real::INFINITY,
-            cycle_permanent: 0.0,
-            cycle_peak: 0.0,
-            max_settlement: 0.0,
-            records: Vec::new(),
-            announced: Announced::default(),
-            test_laws,
-        })
-    }
-
-    /// Takes the loading of `spec` (load, cycles or duration, preload and
-    /// rest criteria), keeping the specimen: a what-if run from a prepared
-    /// specimen. A new preload re-runs the preload hold before cycling.
-    pub fn reconfigure(&mut self, spec: &CyclicBoxSpec) {
-        let unstarted = self.phase == Phase::Cycle && self.records.is_empty() && self.max_settlement == 0.0;
-        if self.phase == Phase::Cycle && spec.preload != self.spec.preload {
-            self.phase = Phase::Preload;
-            self.phase_start = Real::NAN;
-            self.announced = Announced::default();
-        }
-        if unstarted || self.phase < Phase::Cycle {
-            self.spec.load = spec.load.clone();
-        }
-        self.spec.preload = spec.preload;
-        self.spec.add_preload = spec.add_preload;
-        self.spec.cycles = spec.cycles;
-        self.spec.test_duration = spec.test_duration;
-        self.spec.preload_time = spec.preload_time;
-        self.spec.preload_max_time = spec.preload_max_time;
-        self.spec.rest_kinetic_ratio = spec.rest_kinetic_ratio;
-        self.spec.rest_velocity = spec.rest_velocity;
-        // A finished test given more cycles (or time) goes on cycling.
-        let more = match (spec.cycles, spec.test_duration) {
-            (Some(n), _) => n > self.cycle_index,
-            (None, Some(_)) => true,
-            (None, None) => false,
-        };
-        if self.phase == Phase::Done && more {
-            self.phase = Phase::Cycle;
-        }
-    }
-
     fn sleeper_z(&self, world: &World, k: usize) -> Real {
         world.structures.body(self.sleepers[k].structure).position().translation.z
     }
@@ -414,14 +278,6 @@ impl CyclicBox {
         self.spec.load.cycles_at(t - self.cycle_start)
     }
 
-    pub fn drive(&mut self, world: &mut World) {
-        let before = self.phase;
-        self.step_phase(world);
-        if self.phase != before {
-            self.phase_times.push((self.phase, world.time));
-        }
-    }
-
     fn step_phase(&mut self, world: &mut World) {
         let energy = world.stones.kinetic_energy();
         self.peak_kinetic = self.peak_kinetic.max(energy);
@@ -532,13 +388,215 @@ impl CyclicBox {
             self.cycle_permanent = settlement;
         }
     }
+}
+
+/// The per-cycle settlement, the main curve a comparison takes.
+const PERMANENT_SETTLEMENT: Declared = Declared::new("permanent_settlement", "mm");
+
+/// Last cycle of the first-cycles phase (the rapid compaction stage).
+const FIRST_CYCLES: Real = 10.0;
+
+/// What a comparison reads: the permanent settlement at each whole cycle N
+/// (the value at cycle = N, the end of the cycle's unloading). Phases: the
+/// settlement by cycle 10, and the long-term rate, the slope against
+/// log10(cycle) over the later half of the cycles: box-test settlement
+/// grows about linearly in log N once compaction is done, so mm per decade
+/// stays steady where mm per cycle keeps falling with N, and the later half
+/// keeps the fit clear of the first cycles.
+static COMPARISON: Comparable = Comparable {
+    title: "cyclic box",
+    channels: &[
+        (Declared::new("cycle", ""), Role::Independent),
+        // A per-cycle column is what box tests report; the raw trace
+        // gives the same per-cycle values at cycle ends.
+        (PERMANENT_SETTLEMENT, Role::Main),
+        (Declared::new("settlement", "mm"), Role::Main),
+        (Declared::new("load", "kN"), Role::Compared),
+        (Declared::new("time", "s"), Role::Context),
+    ],
+    secondary: None,
+    curve_key: None,
+    // Ten million cycles is past any lab test (they stop at a few million) and any run.
+    main_sampling: MainSampling::WholeCycles { column: PERMANENT_SETTLEMENT, max: 1e7 },
+    phases: &[
+        // Two cycles either side: the compaction curve bends too sharply
+        // there for a window on the span's scale.
+        CurvePhase::ValueBy {
+            name: "settlement by cycle",
+            unit: "mm",
+            at: FIRST_CYCLES,
+            half_width: 0.2 * FIRST_CYCLES,
+        },
+        CurvePhase::LogSlope { name: "long-term settlement rate", unit: "mm/decade" },
+    ],
+    metrics: &[Metric::CycleRanges],
+};
+
+impl RigContract for CyclicBox {
+    type Spec = CyclicBoxSpec;
+
+    fn check(spec: &Self::Spec, loaded: &LoadedScenario) -> InputResult<()> {
+        spec.check(&loaded.path)
+    }
+
+    fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &CyclicBoxSpec) -> InputResult<Self> {
+        spec.check(&loaded.path)?;
+        spec.check_scenario(loaded)?;
+        let wall = built.material(&spec.wall_material).expect("checked material");
+        let sleeper_material = built.material(&spec.sleeper_material).expect("checked material");
+        let fill_top = loaded.scenario.fills.iter().filter_map(|f| f.region.map(|r| r[1][2])).fold(0.0, Real::max);
+        let test_laws = spec.preparation_friction.map(|friction| {
+            HeldLaws::hold(loaded, &mut built.world, Preparation::StoneFriction { friction, keep_rolling: true })
+        });
+        let world = &mut built.world;
+        let (l, w) = (spec.length, spec.width);
+        let wall_top = spec.height.max(fill_top);
+        world.add_structure(
+            "box",
+            Motion::Fixed,
+            Pose::IDENTITY,
+            box_walls(Vec3::ZERO, Vec3::new(l, w, wall_top), true),
+            wall,
+            0.0,
+        );
+        // Sleepers wait above the deposition region, locked and without
+        // contacts, until the stones have settled.
+        let [sx, sy, sz] = spec.sleeper_size;
+        let first_x = 0.5 * (l - spec.row_length()) + 0.5 * sx;
+        let wait = wall_top + 0.1 * sz;
+        let mut sleepers = Vec::with_capacity(spec.sleepers);
+        for i in 0..spec.sleepers {
+            let x = first_x + i as Real * (sx + spec.sleeper_gap);
+            let y = 0.5 * w;
+            let part = cuboid(Vec3::new(x, y, wait + 0.5 * sz), Vec3::new(0.5 * sx, 0.5 * sy, 0.5 * sz));
+            let name = if spec.sleepers == 1 { "sleeper".to_string() } else { format!("sleeper_{i}") };
+            let k = world.add_structure(
+                &name,
+                Motion::Dynamic,
+                Pose::IDENTITY,
+                vec![part],
+                sleeper_material,
+                spec.sleeper_density,
+            );
+            let body = world.structures.body_mut(k);
+            body.set_enabled_translations(false, false, false, true);
+            body.lock_rotations(true, true);
+            world.set_structure_enabled(k, false);
+            sleepers.push(Sleeper { structure: k, bottom: wait, x, y, z0: 0.0 });
+        }
+        // The compaction plate: the box's plan less a small inset, above the
+        // sleepers, as heavy as a sleeper-material slab a tenth of the box wide.
+        let plate_bottom = wait + 1.2 * sz;
+        let inset = 0.002 * l.max(w);
+        let plate_area = (l - 2.0 * inset) * (w - 2.0 * inset);
+        let plate = spec.compaction_stress_kpa.map(|_| {
+            let thickness = 0.1 * l.min(w);
+            let part = cuboid(
+                Vec3::new(0.5 * l, 0.5 * w, plate_bottom + 0.5 * thickness),
+                Vec3::new(0.5 * l - inset, 0.5 * w - inset, 0.5 * thickness),
+            );
+            let k = world.add_structure(
+                "compaction_plate",
+                Motion::Dynamic,
+                Pose::IDENTITY,
+                vec![part],
+                wall,
+                spec.sleeper_density,
+            );
+            let body = world.structures.body_mut(k);
+            body.set_enabled_translations(false, false, false, true);
+            body.lock_rotations(true, true);
+            world.set_structure_enabled(k, false);
+            Sleeper { structure: k, bottom: plate_bottom, x: 0.5 * l, y: 0.5 * w, z0: 0.0 }
+        });
+        let rails = spec.rails.as_ref().map(|rails| {
+            let material = built.material(&rails.material).expect("checked material");
+            let structures: Vec<usize> = sleepers.iter().map(|s| s.structure).collect();
+            let above_plate = plate_bottom + 0.1 * l.min(w) + 0.1 * sz;
+            Rails::add(&mut built.world, rails, &spec.sleeper_row(), &structures, material, above_plate)
+        });
+        Ok(CyclicBox {
+            spec: spec.clone(),
+            phase: Phase::Settle,
+            sleepers,
+            plate,
+            plate_area,
+            compacted_height: None,
+            compaction_at_rest: None,
+            phase_times: Vec::new(),
+            phase_start: 0.0,
+            peak_kinetic: 0.0,
+            preload_at_rest: None,
+            rails,
+            seat_loads_at_rest: Vec::new(),
+            stone_support_at_rest: 0.0,
+            pack_height: 0.0,
+            cycle_start: 0.0,
+            load_now: 0.0,
+            load_scale: 0.0,
+            cycle_index: 0,
+            cycle_min_load: Real::INFINITY,
+            cycle_permanent: 0.0,
+            cycle_peak: 0.0,
+            max_settlement: 0.0,
+            records: Vec::new(),
+            announced: Announced::default(),
+            test_laws,
+        })
+    }
+
+    /// Takes the loading of `spec` (load, cycles or duration, preload and
+    /// rest criteria), keeping the specimen: a what-if run from a prepared
+    /// specimen. A new preload re-runs the preload hold before cycling.
+    fn reconfigure(&mut self, spec: &CyclicBoxSpec) {
+        let unstarted = self.phase == Phase::Cycle && self.records.is_empty() && self.max_settlement == 0.0;
+        if self.phase == Phase::Cycle && spec.preload != self.spec.preload {
+            self.phase = Phase::Preload;
+            self.phase_start = Real::NAN;
+            self.announced = Announced::default();
+        }
+        if unstarted || self.phase < Phase::Cycle {
+            self.spec.load = spec.load.clone();
+        }
+        self.spec.preload = spec.preload;
+        self.spec.add_preload = spec.add_preload;
+        self.spec.cycles = spec.cycles;
+        self.spec.test_duration = spec.test_duration;
+        self.spec.preload_time = spec.preload_time;
+        self.spec.preload_max_time = spec.preload_max_time;
+        self.spec.rest_kinetic_ratio = spec.rest_kinetic_ratio;
+        self.spec.rest_velocity = spec.rest_velocity;
+        // A finished test given more cycles (or time) goes on cycling.
+        let more = match (spec.cycles, spec.test_duration) {
+            (Some(n), _) => n > self.cycle_index,
+            (None, Some(_)) => true,
+            (None, None) => false,
+        };
+        if self.phase == Phase::Done && more {
+            self.phase = Phase::Cycle;
+        }
+    }
+
+    fn resume_preparation(&mut self, loaded: &LoadedScenario, world: &mut World) {
+        if let Some(held) = self.test_laws.as_mut() {
+            held.resume(loaded, world);
+        }
+    }
+
+    fn drive(&mut self, world: &mut World) {
+        let before = self.phase;
+        self.step_phase(world);
+        if self.phase != before {
+            self.phase_times.push((self.phase, world.time));
+        }
+    }
 
     /// True once, when the preload has been held to rest and cycling starts.
-    pub fn specimen_ready(&mut self) -> bool {
+    fn specimen_ready(&mut self) -> bool {
         self.announced.first_time(self.phase >= Phase::Cycle)
     }
 
-    pub fn channels(&self) -> Vec<Channel> {
+    fn channels(&self) -> Vec<Channel> {
         vec![
             Channel::dimensionless("cycle"),
             Channel::new("load", "kN"),
@@ -552,7 +610,7 @@ impl CyclicBox {
     }
 
     /// A row while cycling; None before.
-    pub fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
+    fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
         if self.phase < Phase::Cycle {
             return None;
         }
@@ -574,11 +632,11 @@ impl CyclicBox {
         ])
     }
 
-    pub fn done(&self, _world: &World) -> bool {
+    fn done(&self, _world: &World) -> bool {
         self.phase == Phase::Done
     }
 
-    pub fn summary(&self, world: &World) -> serde_json::Value {
+    fn summary(&self, world: &World) -> serde_json::Value {
         let mm = |m: Real| 1e3 * m;
         let kn = |forces: &[Real]| forces.iter().map(|f| 1e-3 * f).collect::<Vec<_>>();
         let permanent: Vec<Real> = self.records.iter().map(|r| mm(r.permanent)).collect();
@@ -636,7 +694,7 @@ impl CyclicBox {
         })
     }
 
-    pub fn plots(&self) -> Vec<PlotSpec> {
+    fn plots(&self) -> Vec<PlotSpec> {
         vec![
             PlotSpec {
                 file: "settlement.svg".into(),
@@ -651,5 +709,9 @@ impl CyclicBox {
                 y: vec!["load_kN".into(), "sleeper_reaction_kN".into()],
             },
         ]
+    }
+
+    fn comparison() -> Option<&'static Comparable> {
+        Some(&COMPARISON)
     }
 }

@@ -4,10 +4,12 @@
 //! ballast–ballast, two layers (e.g. ballast over sub-ballast, by two fills),
 //! or ballast over a concrete or steel block filling the lower half.
 
+use super::contract::RigContract;
 use super::parts::{PlateServo, box_walls, cuboid};
 use super::preparation::{HeldLaws, Preparation};
 use super::rest;
 use super::{Announced, PlotSpec};
+use crate::compare::rig::{Comparable, CurveKeySetting, Declared, MainSampling, Metric, Phase as CurvePhase, Role};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
@@ -49,11 +51,109 @@ pub struct DirectShear {
     /// Shear curve so far: (displacement m, shear stress Pa, normal stress Pa, vertical m).
     curve: Vec<[Real; 4]>,
     /// The scenario's laws, held back while preparing with `preparation_friction`.
-    pub(super) test_laws: Option<HeldLaws>,
+    test_laws: Option<HeldLaws>,
 }
 
 impl DirectShear {
-    pub fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &DirectShearSpec) -> InputResult<Self> {
+    fn moving(&self) -> usize {
+        match self.spec.moving_half {
+            Half::Lower => self.lower,
+            Half::Upper => self.upper,
+        }
+    }
+
+    fn fixed(&self) -> usize {
+        match self.spec.moving_half {
+            Half::Lower => self.upper,
+            Half::Upper => self.lower,
+        }
+    }
+
+    /// Puts the plate just above the highest stone (the servo then presses).
+    fn lower_plate_onto_pack(&self, world: &mut World) {
+        let s = &world.stones;
+        let top = s.ball_position.iter().zip(&s.ball_radius).map(|(p, r)| p.z + r).fold(0.0, Real::max);
+        let mut pose = *world.structures.body(self.plate.structure).position();
+        pose.translation.z = top + 1e-3 - self.plate_bottom;
+        world.set_structure_pose(self.plate.structure, pose);
+    }
+
+    /// Height of the plate's underside, m.
+    fn plate_z(&self, world: &World) -> Real {
+        world.structures.body(self.plate.structure).position().translation.z + self.plate_bottom
+    }
+
+    fn shear_displacement(&self, world: &World) -> Real {
+        (world.structures.body(self.moving()).position().translation.x - self.half_x0).abs()
+    }
+
+    /// Shear stress from the fixed half's reaction along x, Pa.
+    fn shear_stress(&self, world: &World, displacement: Real) -> Real {
+        let mut force = world.structures.list[self.fixed()].contact_force.x;
+        if let Some(b) = self.block
+            && self.spec.moving_half == Half::Upper
+        {
+            force += world.structures.list[b].contact_force.x;
+        }
+        let length = if self.spec.area_correction { self.spec.length - displacement } else { self.spec.length };
+        force.abs() / (length * self.spec.width)
+    }
+
+    /// Porosity of the box below the plate (stones counted by centre).
+    fn porosity(&self, world: &World) -> Real {
+        let top = self.plate_z(world) - 0.05 * self.spec.length.min(self.spec.width);
+        let (x0, x1) = (0.0, self.spec.length);
+        let lo = Vec3::new(x0, 0.0, if self.block.is_some() { self.spec.lower_height } else { 0.0 });
+        let hi = Vec3::new(x1, self.spec.width, top.max(lo.z + 1e-9));
+        1.0 - sense::solid_fraction(world, lo, hi)
+    }
+}
+
+/// The direct shear's normal stress, read at the peak for the Mohr–Coulomb line.
+const NORMAL_STRESS: Declared = Declared::new("normal_stress", "kPa");
+
+/// Dilation positive up: compared, and the curve beside the shear stress.
+const VERTICAL_DISPLACEMENT: Declared = Declared::new("vertical_displacement", "mm");
+
+/// What a comparison reads: the shear stress against the shear
+/// displacement, one run per target normal stress. Phases: the pre-peak
+/// stiffness, the peak, the post-peak (residual) stress, and the dilation.
+static COMPARISON: Comparable = Comparable {
+    title: "direct shear",
+    channels: &[
+        (Declared::new("shear_displacement", "mm"), Role::Independent),
+        (Declared::new("shear_stress", "kPa"), Role::Main),
+        (NORMAL_STRESS, Role::Context),
+        (VERTICAL_DISPLACEMENT, Role::Compared),
+        (Declared::new("coordination_number", ""), Role::Compared),
+        (Declared::new("porosity", ""), Role::Compared),
+    ],
+    secondary: Some(VERTICAL_DISPLACEMENT),
+    curve_key: Some(CurveKeySetting {
+        column: Declared::new("target_normal_stress", "kPa"),
+        setting: "rig.normal_stress_kpa",
+        unit: "kPa",
+        measured: NORMAL_STRESS,
+    }),
+    main_sampling: MainSampling::AsSampled,
+    phases: &[
+        CurvePhase::Stiffness { name: "pre-peak stiffness", unit: "kPa/mm" },
+        CurvePhase::Peak { name: "peak shear stress", unit: "kPa" },
+        CurvePhase::Residual { name: "post-peak shear stress", unit: "kPa" },
+        CurvePhase::SecondaryChange { name: "dilation", unit: "mm" },
+    ],
+    metrics: &[Metric::PeakNormalStress { channel: NORMAL_STRESS }],
+};
+
+impl RigContract for DirectShear {
+    type Spec = DirectShearSpec;
+
+    fn check(spec: &Self::Spec, loaded: &LoadedScenario) -> InputResult<()> {
+        spec.check(&loaded.path)?;
+        spec.check_fills(loaded)
+    }
+
+    fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &DirectShearSpec) -> InputResult<Self> {
         spec.check(&loaded.path)?;
         let material = |name: &str, key: &str| {
             built.material(name).ok_or_else(|| {
@@ -127,7 +227,7 @@ impl DirectShear {
 
     /// Takes the test parameters of `spec` (normal stress, speed, target),
     /// keeping the specimen: a what-if run from a prepared specimen.
-    pub fn reconfigure(&mut self, spec: &DirectShearSpec) {
+    fn reconfigure(&mut self, spec: &DirectShearSpec) {
         if self.phase == Phase::Shear && self.curve.is_empty() && spec.normal_stress_kpa != self.spec.normal_stress_kpa
         {
             // A specimen compacted at another stress: re-compact before shearing.
@@ -142,51 +242,13 @@ impl DirectShear {
         self.spec.area_correction = spec.area_correction;
     }
 
-    fn moving(&self) -> usize {
-        match self.spec.moving_half {
-            Half::Lower => self.lower,
-            Half::Upper => self.upper,
+    fn resume_preparation(&mut self, loaded: &LoadedScenario, world: &mut World) {
+        if let Some(held) = self.test_laws.as_mut() {
+            held.resume(loaded, world);
         }
     }
 
-    fn fixed(&self) -> usize {
-        match self.spec.moving_half {
-            Half::Lower => self.upper,
-            Half::Upper => self.lower,
-        }
-    }
-
-    /// Puts the plate just above the highest stone (the servo then presses).
-    fn lower_plate_onto_pack(&self, world: &mut World) {
-        let s = &world.stones;
-        let top = s.ball_position.iter().zip(&s.ball_radius).map(|(p, r)| p.z + r).fold(0.0, Real::max);
-        let mut pose = *world.structures.body(self.plate.structure).position();
-        pose.translation.z = top + 1e-3 - self.plate_bottom;
-        world.set_structure_pose(self.plate.structure, pose);
-    }
-
-    /// Height of the plate's underside, m.
-    fn plate_z(&self, world: &World) -> Real {
-        world.structures.body(self.plate.structure).position().translation.z + self.plate_bottom
-    }
-
-    fn shear_displacement(&self, world: &World) -> Real {
-        (world.structures.body(self.moving()).position().translation.x - self.half_x0).abs()
-    }
-
-    /// Shear stress from the fixed half's reaction along x, Pa.
-    fn shear_stress(&self, world: &World, displacement: Real) -> Real {
-        let mut force = world.structures.list[self.fixed()].contact_force.x;
-        if let Some(b) = self.block
-            && self.spec.moving_half == Half::Upper
-        {
-            force += world.structures.list[b].contact_force.x;
-        }
-        let length = if self.spec.area_correction { self.spec.length - displacement } else { self.spec.length };
-        force.abs() / (length * self.spec.width)
-    }
-
-    pub fn drive(&mut self, world: &mut World) {
+    fn drive(&mut self, world: &mut World) {
         let energy = world.stones.kinetic_energy();
         self.peak_kinetic = self.peak_kinetic.max(energy);
         let elapsed = world.time - self.phase_start;
@@ -238,11 +300,11 @@ impl DirectShear {
     }
 
     /// True once, when the specimen is compacted and shearing starts.
-    pub fn specimen_ready(&mut self) -> bool {
+    fn specimen_ready(&mut self) -> bool {
         self.announced.first_time(self.phase >= Phase::Shear)
     }
 
-    pub fn channels(&self) -> Vec<Channel> {
+    fn channels(&self) -> Vec<Channel> {
         vec![
             Channel::new("shear_displacement", "mm"),
             Channel::new("shear_stress", "kPa"),
@@ -258,7 +320,7 @@ impl DirectShear {
     }
 
     /// A row while shearing; None before.
-    pub fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
+    fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
         if self.phase < Phase::Shear {
             return None;
         }
@@ -286,20 +348,11 @@ impl DirectShear {
         ])
     }
 
-    /// Porosity of the box below the plate (stones counted by centre).
-    fn porosity(&self, world: &World) -> Real {
-        let top = self.plate_z(world) - 0.05 * self.spec.length.min(self.spec.width);
-        let (x0, x1) = (0.0, self.spec.length);
-        let lo = Vec3::new(x0, 0.0, if self.block.is_some() { self.spec.lower_height } else { 0.0 });
-        let hi = Vec3::new(x1, self.spec.width, top.max(lo.z + 1e-9));
-        1.0 - sense::solid_fraction(world, lo, hi)
-    }
-
-    pub fn done(&self, _world: &World) -> bool {
+    fn done(&self, _world: &World) -> bool {
         self.phase == Phase::Done
     }
 
-    pub fn summary(&self, world: &World) -> serde_json::Value {
+    fn summary(&self, world: &World) -> serde_json::Value {
         let peak = self.curve.iter().cloned().fold(None, |best: Option<[Real; 4]>, row| match best {
             Some(b) if b[1] >= row[1] => Some(b),
             _ => Some(row),
@@ -328,7 +381,7 @@ impl DirectShear {
         })
     }
 
-    pub fn plots(&self) -> Vec<PlotSpec> {
+    fn plots(&self) -> Vec<PlotSpec> {
         vec![
             PlotSpec {
                 file: "shear_stress.svg".into(),
@@ -343,5 +396,13 @@ impl DirectShear {
                 y: vec!["vertical_displacement_mm".into()],
             },
         ]
+    }
+
+    fn comparison() -> Option<&'static Comparable> {
+        Some(&COMPARISON)
+    }
+
+    fn curve_key_value(spec: &Self::Spec) -> Option<Real> {
+        Some(spec.normal_stress_kpa)
     }
 }

@@ -41,9 +41,11 @@
 //! (displacement and forces alike), so forces and displacements stay paired;
 //! the first row is the state at the push start (zero displacement).
 
+use super::contract::RigContract;
 use super::preparation::{HeldLaws, Preparation};
 use super::rest;
 use super::{Announced, PlotSpec};
+use crate::compare::rig::{Comparable, Declared, MainSampling, Metric, Phase as CurvePhase, Role};
 use crate::curve::{area, interpolate, lrf35};
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Quat, Real, Vec3};
@@ -106,13 +108,188 @@ pub struct PushTest {
     announced: Announced,
     sums: Accumulator,
     /// The scenario's laws, held back while settling at `settle_friction`.
-    pub(super) test_laws: Option<HeldLaws>,
+    test_laws: Option<HeldLaws>,
     /// The rows written: displacement mm, lateral force kN, vertical mm.
     curve: Vec<[Real; 3]>,
 }
 
 impl PushTest {
-    pub fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &PushTestSpec) -> InputResult<Self> {
+    /// Every ball inside the walls and clear of the sleeper, or an error
+    /// naming the fill it came from.
+    fn check_stones(&self, loaded: &LoadedScenario, world: &World) -> InputResult<()> {
+        let spec = &self.spec;
+        let (lo, hi) = self.sleeper_bounds(world);
+        let s = &world.stones;
+        let mut fill_end = Vec::new();
+        let mut total = 0;
+        for fill in &loaded.scenario.fills {
+            total += fill.count;
+            fill_end.push(total);
+        }
+        for ball in 0..s.ball_count() {
+            let (p, r) = (s.ball_position[ball], s.ball_radius[ball]);
+            let stone = s.ball_body[ball] as usize;
+            let k = fill_end.iter().position(|&end| stone < end).unwrap_or(fill_end.len().saturating_sub(1));
+            let at = format!("stone {stone} (a ball at ({:.4}, {:.4}, {:.4}) m, radius {:.4} m)", p.x, p.y, p.z, r);
+            let gap = (p - p.clamp(lo, hi)).length();
+            if gap < r {
+                return Err(InputError::new(
+                    &loaded.path,
+                    format!("fill[{k}].region"),
+                    format!(
+                        "{at} overlaps the sleeper, which spans x {:.4} .. {:.4}, y {:.4} .. {:.4}, z {:.4} .. {:.4} \
+                         m (rig.sleeper_base_height = {} m); keep the fill regions clear of the sleeper",
+                        lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, spec.sleeper_base_height
+                    ),
+                ));
+            }
+            let inside = [p.z, p.y, spec.length - p.y, spec.wall_height() - p.z, spec.end_wall_clearance(p.x, p.z)]
+                .into_iter()
+                .fold(Real::MAX, Real::min);
+            if inside < r {
+                return Err(InputError::new(
+                    &loaded.path,
+                    format!("fill[{k}].region"),
+                    format!(
+                        "{at} is not inside the bed's walls: the bed is {} m wide at the base and {} m at z = {} m \
+                         (|x| <= width / 2), 0 <= y <= {} m, 0 <= z <= wall_height {} m, and a stone's centre must \
+                         be at least its radius inside; shrink the region",
+                        spec.base_width,
+                        spec.top_width,
+                        spec.height,
+                        spec.length,
+                        spec.wall_height()
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The sleeper's axis-aligned bounds now (from its collider's AABB).
+    fn sleeper_bounds(&self, world: &World) -> (Vec3, Vec3) {
+        let s = &world.structures;
+        let st = &s.list[self.sleeper];
+        let mut lo = Vec3::splat(Real::INFINITY);
+        let mut hi = Vec3::splat(-Real::INFINITY);
+        for surface in &s.surfaces[st.first_surface..st.first_surface + st.surface_count] {
+            let aabb = s.physics.colliders[surface.collider].compute_aabb();
+            lo = lo.min(aabb.mins);
+            hi = hi.max(aabb.maxs);
+        }
+        (lo, hi)
+    }
+
+    fn com(&self, world: &World) -> Vec3 {
+        world.structures.body(self.sleeper).center_of_mass()
+    }
+
+    /// The stones' resistance to the push: minus the x component of the
+    /// force they exert on the sleeper, N.
+    fn resistance(&self, world: &World) -> Real {
+        -world.structures.list[self.sleeper].contact_force.x
+    }
+
+    /// The lateral load of the force control at time t, N.
+    fn applied_force(&self, time: Real) -> Real {
+        let steps = ((time - self.push_start) / self.spec.hold_time + 1e-9).floor() + 1.0;
+        self.spec.force_increment * steps.max(0.0)
+    }
+
+    fn sleeper_vertical_speed(&self, world: &World) -> Real {
+        world.structures.body(self.sleeper).linvel().z
+    }
+
+    fn remove_end_walls(&mut self, world: &mut World) {
+        for &w in &self.end_walls {
+            world.set_structure_enabled(w, false);
+        }
+        self.walls_removed_at = Some(world.time);
+    }
+
+    /// True once the stones and the sleeper have been at rest for REST_HOLD
+    /// (`elapsed`: time in the phase).
+    fn at_rest(&mut self, world: &World, energy: Real, elapsed: Real) -> bool {
+        let quiet = rest::at_rest(energy, self.peak_kinetic, self.spec.rest_kinetic_ratio, elapsed, 0.0)
+            && self.sleeper_vertical_speed(world).abs() < self.spec.sleeper_rest_velocity;
+        self.quiet_for = if quiet { self.quiet_for + world.dt } else { 0.0 };
+        self.quiet_for >= REST_HOLD
+    }
+
+    /// Touching ball contacts on the sleeper.
+    fn sleeper_contacts(&self, world: &World) -> usize {
+        let frames = world.surface_frames();
+        world
+            .surface_contacts
+            .keys
+            .iter()
+            .zip(world.surface_results())
+            .filter(|(key, r)| r.is_touching() && frames[key[1] as usize].structure as usize == self.sleeper)
+            .count()
+    }
+
+    /// Porosity of the bed (the trapezoid up to `height` less the sleeper's
+    /// part of it; stones counted whole by their centre) and of the layer
+    /// under the sleeper (full bay, the sleeper's length).
+    fn porosities(&self, world: &World) -> (Real, Real) {
+        let spec = &self.spec;
+        let s = &world.stones;
+        let (lo, hi) = self.sleeper_bounds(world);
+        let mut solid = 0.0;
+        for b in 0..s.len() {
+            let p = s.position[b];
+            if p.z >= 0.0
+                && p.z <= spec.height
+                && p.y >= 0.0
+                && p.y <= spec.length
+                && 2.0 * p.x.abs() <= spec.width_at(p.z)
+            {
+                solid += world.solid_volume(b);
+            }
+        }
+        let embedded = ((hi.z.min(spec.height) - lo.z.max(0.0)) / (hi.z - lo.z)).clamp(0.0, 1.0);
+        let volume =
+            0.5 * (spec.base_width + spec.top_width) * spec.height * spec.length - embedded * self.sleeper_volume;
+        let bed = 1.0 - solid / volume;
+        let under = if lo.z > 0.0 {
+            let half = 0.5 * self.sleeper_size.x;
+            1.0 - sense::solid_fraction(world, Vec3::new(-half, 0.0, 0.0), Vec3::new(half, spec.length, lo.z))
+        } else {
+            Real::NAN
+        };
+        (bed, under)
+    }
+}
+
+/// What a comparison reads: the lateral force against the lateral
+/// displacement. Phases: the initial stiffness, the mean force up to 1 mm
+/// and from 1 to 3.5 mm (the two parts of LRF3.5, kept apart to tell early
+/// contact stiffness from shoulder and crib resistance).
+static COMPARISON: Comparable = Comparable {
+    title: "push test",
+    channels: &[
+        (Declared::new("lateral_displacement", "mm"), Role::Independent),
+        (Declared::new("lateral_force", "kN"), Role::Main),
+    ],
+    secondary: None,
+    curve_key: None,
+    main_sampling: MainSampling::AsSampled,
+    phases: &[
+        CurvePhase::Stiffness { name: "initial stiffness", unit: "kN/mm" },
+        CurvePhase::MeanBetween { name: "force up to 1 mm", unit: "kN", from: None, to: 1.0 },
+        CurvePhase::MeanBetween { name: "force from 1 to 3.5 mm", unit: "kN", from: Some(1.0), to: 3.5 },
+    ],
+    metrics: &[Metric::Lrf35],
+};
+
+impl RigContract for PushTest {
+    type Spec = PushTestSpec;
+
+    fn check(spec: &Self::Spec, loaded: &LoadedScenario) -> InputResult<()> {
+        spec.check(&loaded.path)
+    }
+
+    fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &PushTestSpec) -> InputResult<Self> {
         spec.check(&loaded.path)?;
         let path = &loaded.path;
         let material = |name: &str, key: &str| {
@@ -291,62 +468,10 @@ impl PushTest {
         Ok(rig)
     }
 
-    /// Every ball inside the walls and clear of the sleeper, or an error
-    /// naming the fill it came from.
-    fn check_stones(&self, loaded: &LoadedScenario, world: &World) -> InputResult<()> {
-        let spec = &self.spec;
-        let (lo, hi) = self.sleeper_bounds(world);
-        let s = &world.stones;
-        let mut fill_end = Vec::new();
-        let mut total = 0;
-        for fill in &loaded.scenario.fills {
-            total += fill.count;
-            fill_end.push(total);
-        }
-        for ball in 0..s.ball_count() {
-            let (p, r) = (s.ball_position[ball], s.ball_radius[ball]);
-            let stone = s.ball_body[ball] as usize;
-            let k = fill_end.iter().position(|&end| stone < end).unwrap_or(fill_end.len().saturating_sub(1));
-            let at = format!("stone {stone} (a ball at ({:.4}, {:.4}, {:.4}) m, radius {:.4} m)", p.x, p.y, p.z, r);
-            let gap = (p - p.clamp(lo, hi)).length();
-            if gap < r {
-                return Err(InputError::new(
-                    &loaded.path,
-                    format!("fill[{k}].region"),
-                    format!(
-                        "{at} overlaps the sleeper, which spans x {:.4} .. {:.4}, y {:.4} .. {:.4}, z {:.4} .. {:.4} \
-                         m (rig.sleeper_base_height = {} m); keep the fill regions clear of the sleeper",
-                        lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, spec.sleeper_base_height
-                    ),
-                ));
-            }
-            let inside = [p.z, p.y, spec.length - p.y, spec.wall_height() - p.z, spec.end_wall_clearance(p.x, p.z)]
-                .into_iter()
-                .fold(Real::MAX, Real::min);
-            if inside < r {
-                return Err(InputError::new(
-                    &loaded.path,
-                    format!("fill[{k}].region"),
-                    format!(
-                        "{at} is not inside the bed's walls: the bed is {} m wide at the base and {} m at z = {} m \
-                         (|x| <= width / 2), 0 <= y <= {} m, 0 <= z <= wall_height {} m, and a stone's centre must \
-                         be at least its radius inside; shrink the region",
-                        spec.base_width,
-                        spec.top_width,
-                        spec.height,
-                        spec.length,
-                        spec.wall_height()
-                    ),
-                ));
-            }
-        }
-        Ok(())
-    }
-
     /// Takes the push parameters of `spec`, keeping the specimen: a what-if
     /// run from a prepared specimen (geometry and settling keys are the
     /// specimen's and stay).
-    pub fn reconfigure(&mut self, spec: &PushTestSpec) {
+    fn reconfigure(&mut self, spec: &PushTestSpec) {
         if spec.control != self.spec.control {
             self.push_configured = false;
         }
@@ -361,57 +486,13 @@ impl PushTest {
         self.spec.push_displacement = spec.push_displacement;
     }
 
-    /// The sleeper's axis-aligned bounds now (from its collider's AABB).
-    fn sleeper_bounds(&self, world: &World) -> (Vec3, Vec3) {
-        let s = &world.structures;
-        let st = &s.list[self.sleeper];
-        let mut lo = Vec3::splat(Real::INFINITY);
-        let mut hi = Vec3::splat(-Real::INFINITY);
-        for surface in &s.surfaces[st.first_surface..st.first_surface + st.surface_count] {
-            let aabb = s.physics.colliders[surface.collider].compute_aabb();
-            lo = lo.min(aabb.mins);
-            hi = hi.max(aabb.maxs);
+    fn resume_preparation(&mut self, loaded: &LoadedScenario, world: &mut World) {
+        if let Some(held) = self.test_laws.as_mut() {
+            held.resume(loaded, world);
         }
-        (lo, hi)
     }
 
-    fn com(&self, world: &World) -> Vec3 {
-        world.structures.body(self.sleeper).center_of_mass()
-    }
-
-    /// The stones' resistance to the push: minus the x component of the
-    /// force they exert on the sleeper, N.
-    fn resistance(&self, world: &World) -> Real {
-        -world.structures.list[self.sleeper].contact_force.x
-    }
-
-    /// The lateral load of the force control at time t, N.
-    fn applied_force(&self, time: Real) -> Real {
-        let steps = ((time - self.push_start) / self.spec.hold_time + 1e-9).floor() + 1.0;
-        self.spec.force_increment * steps.max(0.0)
-    }
-
-    fn sleeper_vertical_speed(&self, world: &World) -> Real {
-        world.structures.body(self.sleeper).linvel().z
-    }
-
-    fn remove_end_walls(&mut self, world: &mut World) {
-        for &w in &self.end_walls {
-            world.set_structure_enabled(w, false);
-        }
-        self.walls_removed_at = Some(world.time);
-    }
-
-    /// True once the stones and the sleeper have been at rest for REST_HOLD
-    /// (`elapsed`: time in the phase).
-    fn at_rest(&mut self, world: &World, energy: Real, elapsed: Real) -> bool {
-        let quiet = rest::at_rest(energy, self.peak_kinetic, self.spec.rest_kinetic_ratio, elapsed, 0.0)
-            && self.sleeper_vertical_speed(world).abs() < self.spec.sleeper_rest_velocity;
-        self.quiet_for = if quiet { self.quiet_for + world.dt } else { 0.0 };
-        self.quiet_for >= REST_HOLD
-    }
-
-    pub fn drive(&mut self, world: &mut World) {
+    fn drive(&mut self, world: &mut World) {
         let elapsed = world.time - self.phase_start;
         match self.phase {
             Phase::Settle => {
@@ -484,11 +565,11 @@ impl PushTest {
 
     /// True once, when the bed has settled without its end walls (the
     /// runner writes specimen.bin; the push starts at the next row).
-    pub fn specimen_ready(&mut self) -> bool {
+    fn specimen_ready(&mut self) -> bool {
         self.announced.first_time(self.phase >= Phase::Ready)
     }
 
-    pub fn channels(&self) -> Vec<Channel> {
+    fn channels(&self) -> Vec<Channel> {
         vec![
             Channel::new("lateral_displacement", "mm"),
             Channel::new("lateral_force", "kN"),
@@ -501,7 +582,7 @@ impl PushTest {
 
     /// A row while pushing (the mean over the steps since the last row, the
     /// first at the push start); None before.
-    pub fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
+    fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
         let contacts = self.sleeper_contacts(world) as Real;
         let row = match self.phase {
             Phase::Settle | Phase::RemoveWalls | Phase::Done => return None,
@@ -531,55 +612,11 @@ impl PushTest {
         Some(values)
     }
 
-    /// Touching ball contacts on the sleeper.
-    fn sleeper_contacts(&self, world: &World) -> usize {
-        let frames = world.surface_frames();
-        world
-            .surface_contacts
-            .keys
-            .iter()
-            .zip(world.surface_results())
-            .filter(|(key, r)| r.is_touching() && frames[key[1] as usize].structure as usize == self.sleeper)
-            .count()
-    }
-
-    pub fn done(&self, _world: &World) -> bool {
+    fn done(&self, _world: &World) -> bool {
         self.phase == Phase::Done
     }
 
-    /// Porosity of the bed (the trapezoid up to `height` less the sleeper's
-    /// part of it; stones counted whole by their centre) and of the layer
-    /// under the sleeper (full bay, the sleeper's length).
-    fn porosities(&self, world: &World) -> (Real, Real) {
-        let spec = &self.spec;
-        let s = &world.stones;
-        let (lo, hi) = self.sleeper_bounds(world);
-        let mut solid = 0.0;
-        for b in 0..s.len() {
-            let p = s.position[b];
-            if p.z >= 0.0
-                && p.z <= spec.height
-                && p.y >= 0.0
-                && p.y <= spec.length
-                && 2.0 * p.x.abs() <= spec.width_at(p.z)
-            {
-                solid += world.solid_volume(b);
-            }
-        }
-        let embedded = ((hi.z.min(spec.height) - lo.z.max(0.0)) / (hi.z - lo.z)).clamp(0.0, 1.0);
-        let volume =
-            0.5 * (spec.base_width + spec.top_width) * spec.height * spec.length - embedded * self.sleeper_volume;
-        let bed = 1.0 - solid / volume;
-        let under = if lo.z > 0.0 {
-            let half = 0.5 * self.sleeper_size.x;
-            1.0 - sense::solid_fraction(world, Vec3::new(-half, 0.0, 0.0), Vec3::new(half, spec.length, lo.z))
-        } else {
-            Real::NAN
-        };
-        (bed, under)
-    }
-
-    pub fn summary(&self, world: &World) -> serde_json::Value {
+    fn summary(&self, world: &World) -> serde_json::Value {
         let x: Vec<Real> = self.curve.iter().map(|r| r[0]).collect();
         let f: Vec<Real> = self.curve.iter().map(|r| r[1]).collect();
         let peak = self.curve.iter().cloned().fold(None, |best: Option<[Real; 3]>, row| match best {
@@ -621,7 +658,7 @@ impl PushTest {
         })
     }
 
-    pub fn plots(&self) -> Vec<PlotSpec> {
+    fn plots(&self) -> Vec<PlotSpec> {
         vec![
             PlotSpec {
                 file: "lateral_force.svg".into(),
@@ -636,6 +673,10 @@ impl PushTest {
                 y: vec!["vertical_displacement_mm".into()],
             },
         ]
+    }
+
+    fn comparison() -> Option<&'static Comparable> {
+        Some(&COMPARISON)
     }
 }
 

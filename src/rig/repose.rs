@@ -25,6 +25,7 @@
 //!    The heap height is the highest ball top within R; the fitted line meets
 //!    the floor at r = -a / b (`fit_base_radius_mm`).
 
+use super::contract::RigContract;
 use super::parts::cuboid;
 use super::rest;
 use super::{Announced, PlotSpec};
@@ -173,7 +174,21 @@ pub struct Repose {
 }
 
 impl Repose {
-    pub fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &ReposeSpec) -> InputResult<Self> {
+    /// How far the cylinder has been lifted, m.
+    fn lift(&self, world: &World) -> Real {
+        world.structures.body(self.cylinder).position().translation.z
+    }
+}
+
+impl RigContract for Repose {
+    type Spec = ReposeSpec;
+
+    fn check(spec: &Self::Spec, loaded: &LoadedScenario) -> InputResult<()> {
+        spec.check(loaded)?;
+        spec.check_fills(loaded)
+    }
+
+    fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &ReposeSpec) -> InputResult<Self> {
         spec.check(loaded)?;
         let material = |name: &str| built.material(name).expect("checked: a material");
         let (wall, floor) = (material(&spec.wall_material), material(&spec.floor_material));
@@ -216,7 +231,7 @@ impl Repose {
     /// Takes the lifting and measuring parameters of `spec`, keeping the
     /// filled cylinder (what-if runs from specimen.bin: other lift speed, or
     /// other laws such as rolling resistance).
-    pub fn reconfigure(&mut self, spec: &ReposeSpec) {
+    fn reconfigure(&mut self, spec: &ReposeSpec) {
         self.spec.lift_speed = spec.lift_speed;
         self.spec.lift_clearance = spec.lift_clearance;
         self.spec.heap_time = spec.heap_time;
@@ -225,12 +240,7 @@ impl Repose {
         self.spec.toe_height = spec.toe_height;
     }
 
-    /// How far the cylinder has been lifted, m.
-    fn lift(&self, world: &World) -> Real {
-        world.structures.body(self.cylinder).position().translation.z
-    }
-
-    pub fn drive(&mut self, world: &mut World) {
+    fn drive(&mut self, world: &mut World) {
         // Translational energy: a sphere spinning about the vertical on the
         // floor (nothing resists twisting) would keep the total from falling.
         let energy = translational_energy(world);
@@ -273,11 +283,11 @@ impl Repose {
     }
 
     /// True once, when the column has settled and lifting begins.
-    pub fn specimen_ready(&mut self) -> bool {
+    fn specimen_ready(&mut self) -> bool {
         self.announced.first_time(self.phase >= Phase::Lift)
     }
 
-    pub fn channels(&self) -> Vec<Channel> {
+    fn channels(&self) -> Vec<Channel> {
         vec![
             Channel::new("cylinder_lift", "mm"),
             Channel::new("heap_height", "mm"),
@@ -288,7 +298,7 @@ impl Repose {
     }
 
     /// A row from the start of lifting on; None while the column settles.
-    pub fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
+    fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
         if self.phase < Phase::Lift {
             return None;
         }
@@ -303,11 +313,11 @@ impl Repose {
         ])
     }
 
-    pub fn done(&self, _world: &World) -> bool {
+    fn done(&self, _world: &World) -> bool {
         self.phase == Phase::Done
     }
 
-    pub fn summary(&self, world: &World) -> serde_json::Value {
+    fn summary(&self, world: &World) -> serde_json::Value {
         let profile = HeapProfile::measure(world, self.spec.fit_range, self.spec.toe_height);
         let energy = world.stones.kinetic_energy();
         serde_json::json!({
@@ -334,7 +344,7 @@ impl Repose {
         })
     }
 
-    pub fn plots(&self) -> Vec<PlotSpec> {
+    fn plots(&self) -> Vec<PlotSpec> {
         vec![
             PlotSpec {
                 file: "heap.svg".into(),

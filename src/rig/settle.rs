@@ -2,9 +2,12 @@
 //! peers report (contacts, coordination, heights, solid fraction).
 
 use super::PlotSpec;
+use super::contract::RigContract;
 use super::rest;
+use crate::error::InputResult;
 use crate::math::{Real, Vec3};
 use crate::output::channel::Channel;
+use crate::scenario::rig_spec::SettleSpec;
 use crate::scenario::{BuiltWorld, LoadedScenario};
 use crate::sense;
 use crate::world::World;
@@ -22,8 +25,14 @@ pub struct Settle {
     pub stone_size: Real,
 }
 
-impl Settle {
-    pub fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, rest_kinetic_ratio: Option<Real>) -> Self {
+impl RigContract for Settle {
+    type Spec = SettleSpec;
+
+    fn check(spec: &Self::Spec, loaded: &LoadedScenario) -> InputResult<()> {
+        spec.check(&loaded.path)
+    }
+
+    fn new(loaded: &LoadedScenario, built: &mut BuiltWorld, spec: &SettleSpec) -> InputResult<Self> {
         let footprint = loaded.scenario.container.as_ref().map(|c| {
             let lo = Vec3::from_array(c.origin);
             [lo, lo + Vec3::from_array(c.size)]
@@ -32,10 +41,25 @@ impl Settle {
         let stone_size = (0..world.stones.len())
             .map(|b| world.templates[world.stones.shape[b] as usize].sieve_size)
             .fold(Real::INFINITY, Real::min);
-        Settle { rest_kinetic_ratio, peak_kinetic_energy: 0.0, last_kinetic_energy: 0.0, footprint, stone_size }
+        Ok(Settle {
+            rest_kinetic_ratio: spec.rest_kinetic_ratio,
+            peak_kinetic_energy: 0.0,
+            last_kinetic_energy: 0.0,
+            footprint,
+            stone_size,
+        })
     }
 
-    pub fn channels(&self) -> Vec<Channel> {
+    fn reconfigure(&mut self, spec: &SettleSpec) {
+        self.rest_kinetic_ratio = spec.rest_kinetic_ratio;
+    }
+
+    /// Settling is the whole run: there is no specimen to save.
+    fn specimen_ready(&mut self) -> bool {
+        false
+    }
+
+    fn channels(&self) -> Vec<Channel> {
         vec![
             Channel::new("kinetic_energy", "J"),
             Channel::dimensionless("contacts"),
@@ -49,13 +73,17 @@ impl Settle {
         ]
     }
 
-    pub fn sample(&mut self, world: &World) -> Vec<Real> {
+    /// Nothing is driven: the stones fall under gravity.
+    fn drive(&mut self, _world: &mut World) {}
+
+    /// A row from the first step: settling is the test.
+    fn sample(&mut self, world: &World) -> Option<Vec<Real>> {
         let energy = world.stones.kinetic_energy();
         self.peak_kinetic_energy = self.peak_kinetic_energy.max(energy);
         self.last_kinetic_energy = energy;
         let c = sense::contact_stats(world);
         let (zmax, zmean) = sense::heights(world);
-        vec![
+        Some(vec![
             energy,
             c.contacts as Real,
             c.coordination,
@@ -65,16 +93,21 @@ impl Settle {
             sense::max_speed(world),
             zmax,
             zmean,
-        ]
+        ])
     }
 
-    pub fn done(&self, world: &World) -> bool {
+    fn done(&self, world: &World) -> bool {
         self.rest_kinetic_ratio.is_some_and(|ratio| {
             rest::at_rest(self.last_kinetic_energy, self.peak_kinetic_energy, ratio, world.time, 0.0)
         })
     }
 
-    pub fn summary(&self, world: &World) -> serde_json::Value {
+    /// Settling until the duration is a complete run.
+    fn completes_at_duration(&self) -> bool {
+        true
+    }
+
+    fn summary(&self, world: &World) -> serde_json::Value {
         let c = sense::contact_stats(world);
         let (zmax, zmean) = sense::heights(world);
         // The peers' solid fraction: stones counted by centre in the slab
@@ -102,7 +135,7 @@ impl Settle {
         })
     }
 
-    pub fn plots(&self) -> Vec<PlotSpec> {
+    fn plots(&self) -> Vec<PlotSpec> {
         vec![
             PlotSpec {
                 file: "kinetic_energy.svg".into(),

@@ -1,43 +1,15 @@
 //! Checks that a rig's specimen fits its apparatus: each fill's region (the
 //! space its stones are generated in, bounding spheres included) must lie
-//! inside the rig's box or cylinder, and every structure material a rig adds
+//! inside the rig's box or cylinder (each spec's `check_fills`), and every structure material a rig adds
 //! must have a law with every stone material (a pair without a law does not
 //! interact, so stones would fall through the floor).
 
-use super::RigSpec;
 use crate::error::{InputError, InputResult};
 use crate::math::Real;
 use crate::scenario::LoadedScenario;
 
 /// Slack for rounding in user coordinates, m.
 const TOLERANCE: Real = 1e-9;
-
-/// The fills' regions against the box or cylinder of the scenario's rig
-/// (direct shear, repose, bulk density); other rigs have nothing to check.
-pub fn check_fills_inside_rig(loaded: &LoadedScenario) -> InputResult<()> {
-    match &loaded.scenario.rig {
-        RigSpec::DirectShear(spec) => {
-            // The space stones may occupy before compaction: the box footprint,
-            // from the floor (or the lower block's top) to the plate's start.
-            let top = spec.plate_start_height.unwrap_or(2.0 * spec.box_height()).max(spec.box_height() * 1.01);
-            let floor = if spec.lower_block.is_some() { spec.lower_height } else { 0.0 };
-            let what = if spec.lower_block.is_some() {
-                "the direct shear box above the lower block (length x width x from lower_height to the plate start)"
-            } else {
-                "the direct shear box (length x width x plate start height)"
-            };
-            check_fill_inside_box(loaded, [0.0, 0.0, floor], [spec.length, spec.width, top], what)
-        }
-        RigSpec::Repose(spec) => check_fill_inside_cylinder(loaded, spec.cylinder_radius, spec.cylinder_height),
-        RigSpec::BulkDensity(spec) => check_fill_inside_box(
-            loaded,
-            [0.0, 0.0, 0.0],
-            [spec.length, spec.width, spec.wall_height()],
-            "the container (length x width x wall height)",
-        ),
-        _ => Ok(()),
-    }
-}
 
 /// The region of fill `k` (its own, or the scenario's container).
 fn fill_region(loaded: &LoadedScenario, k: usize) -> Option<[[Real; 3]; 2]> {

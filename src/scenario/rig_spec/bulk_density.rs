@@ -59,6 +59,16 @@ fn default_compaction_time() -> Real {
 }
 
 impl BulkDensitySpec {
+    /// The fills inside the container.
+    pub fn check_fills(&self, loaded: &LoadedScenario) -> InputResult<()> {
+        bounds::check_fill_inside_box(
+            loaded,
+            [0.0, 0.0, 0.0],
+            [self.length, self.width, self.wall_height()],
+            "the container (length x width x wall height)",
+        )
+    }
+
     pub fn wall_height(&self) -> Real {
         self.wall_height.unwrap_or(3.0 * self.height)
     }

@@ -1,8 +1,10 @@
 //! `[rig] kind = "direct_shear"`: the keys of the large direct shear box
 //! (`rig::direct_shear`), their defaults and the checks on their values.
 
+use super::bounds;
 use crate::error::{InputError, InputResult};
 use crate::math::Real;
+use crate::scenario::LoadedScenario;
 use serde::{Deserialize, Serialize};
 
 /// `[rig] kind = "direct_shear"`.
@@ -96,6 +98,20 @@ fn default_rest() -> Real {
 }
 
 impl DirectShearSpec {
+    /// The fills inside the space stones may occupy before compaction: the
+    /// box footprint, from the floor (or the lower block's top) to the
+    /// plate's start.
+    pub fn check_fills(&self, loaded: &LoadedScenario) -> InputResult<()> {
+        let top = self.plate_start_height.unwrap_or(2.0 * self.box_height()).max(self.box_height() * 1.01);
+        let floor = if self.lower_block.is_some() { self.lower_height } else { 0.0 };
+        let what = if self.lower_block.is_some() {
+            "the direct shear box above the lower block (length x width x from lower_height to the plate start)"
+        } else {
+            "the direct shear box (length x width x plate start height)"
+        };
+        bounds::check_fill_inside_box(loaded, [0.0, 0.0, floor], [self.length, self.width, top], what)
+    }
+
     /// Geometry and loading that cannot work, with the key and value.
     pub fn check(&self, file: &std::path::Path) -> InputResult<()> {
         let fail = |key: &str, message: String| Err(InputError::new(file, format!("rig.{key}"), message));

@@ -67,6 +67,11 @@ fn default_toe() -> Real {
 }
 
 impl ReposeSpec {
+    /// The fills inside the cylinder.
+    pub fn check_fills(&self, loaded: &LoadedScenario) -> InputResult<()> {
+        bounds::check_fill_inside_cylinder(loaded, self.cylinder_radius, self.cylinder_height)
+    }
+
     /// Values that cannot work, with the key and value; the structure
     /// materials must exist and meet the stones through a law.
     pub fn check(&self, loaded: &LoadedScenario) -> InputResult<()> {
