@@ -2,8 +2,8 @@
 //! units converted where they can be, and every bad input named by file,
 //! column and value.
 
-use crate::util::scratch;
-use ballast::compare::{Curve, MeasuredData, RigKind, compare};
+use crate::util::{comparable_rig, scratch};
+use ballast::compare::{Curve, MeasuredData, compare};
 use ballast::output::Channel;
 use std::fs;
 use std::path::PathBuf;
@@ -18,7 +18,7 @@ fn file(name: &str, text: &str) -> PathBuf {
 /// Reads `text` as direct shear data; the error message when it fails.
 fn shear_error(name: &str, text: &str) -> (String, String) {
     let path = file(name, text);
-    let message = MeasuredData::read(&path, RigKind::DirectShear, None).unwrap_err().to_string();
+    let message = MeasuredData::read(&path, comparable_rig("direct_shear"), None).unwrap_err().to_string();
     fs::remove_file(&path).unwrap();
     (path.display().to_string(), message)
 }
@@ -35,7 +35,7 @@ fn rows_split_into_curves_by_the_curve_column_in_order() {
         "target_normal_stress_kPa,shear_displacement_mm,shear_stress_kPa\n\
          100,0,0\n200,0,0\n100,1,50\n200,1,90\n350,0,0\n350,1,150\n100,2,70\n",
     );
-    let data = MeasuredData::read(&path, RigKind::DirectShear, None).unwrap();
+    let data = MeasuredData::read(&path, comparable_rig("direct_shear"), None).unwrap();
     fs::remove_file(&path).unwrap();
     let labels: Vec<String> = data.curves().iter().map(Curve::label).collect();
     assert_eq!(labels, ["100 kPa", "200 kPa", "350 kPa"]);
@@ -116,7 +116,7 @@ fn a_convertible_unit_is_converted_and_recorded() {
         "shear_displacement_m,shear_stress_MPa,target_normal_stress_MPa\n\
          0,0,0.1\n0.001,0.05,0.1\n0.002,0.08,0.1\n",
     );
-    let data = MeasuredData::read(&path, RigKind::DirectShear, None).unwrap();
+    let data = MeasuredData::read(&path, comparable_rig("direct_shear"), None).unwrap();
     fs::remove_file(&path).unwrap();
     let curve = &data.curves()[0];
     let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(a, b)| (a - b).abs() < 1e-9);
@@ -146,7 +146,7 @@ fn a_convertible_unit_is_converted_and_recorded() {
         ],
     )
     .with_key(Channel::new("target_normal_stress", "kPa"), 100.0);
-    let text = compare(RigKind::DirectShear, &[simulated], &data).unwrap().to_text();
+    let text = compare(comparable_rig("direct_shear"), &[simulated], &data).unwrap().to_text();
     assert!(text.contains("converted shear_stress_MPa to shear_stress_kPa (x 1000)"), "{text}");
 }
 
@@ -165,7 +165,7 @@ fn a_value_that_is_not_a_number_names_the_file_and_column() {
 #[test]
 fn a_named_curve_column_must_exist() {
     let path = file("no_curve_column", "lateral_displacement_mm,lateral_force_kN\n0,0\n1,5\n");
-    let message = MeasuredData::read(&path, RigKind::PushTest, Some("bbi")).unwrap_err().to_string();
+    let message = MeasuredData::read(&path, comparable_rig("push_test"), Some("bbi")).unwrap_err().to_string();
     fs::remove_file(&path).unwrap();
     assert!(message.contains(&path.display().to_string()), "{message}");
     assert!(message.contains("column 'bbi'"), "{message}");
@@ -178,7 +178,7 @@ fn a_named_curve_column_must_exist() {
 fn simulated_curves_are_checked_like_measured_ones() {
     let measured = MeasuredData::from_curves(
         "lab.csv",
-        RigKind::PushTest,
+        comparable_rig("push_test"),
         vec![Curve::new(
             "lab.csv",
             vec![
@@ -189,18 +189,18 @@ fn simulated_curves_are_checked_like_measured_ones() {
     )
     .unwrap();
     let no_force = Curve::new("runs/a/series.csv", vec![(Channel::new("lateral_displacement", "mm"), vec![0.0, 1.0])]);
-    let message = compare(RigKind::PushTest, &[no_force], &measured).unwrap_err().to_string();
+    let message = compare(comparable_rig("push_test"), &[no_force], &measured).unwrap_err().to_string();
     assert!(message.contains("runs/a/series.csv"), "{message}");
     assert!(message.contains("column 'lateral_force_kN'"), "{message}");
 }
 
 /// The cyclic box compares the settlement at every whole cycle, so a cycle
-/// number past `RigKind::MAX_CYCLE` is refused rather than asking for a
+/// number past the rig's bound (`MainSampling::WholeCycles`) is refused rather than asking for a
 /// curve of that many points (found by fuzzing: 1e308 ran out of memory).
 #[test]
 fn a_cycle_past_the_largest_compared_is_refused() {
     let path = file("cycle_1e308", "cycle,permanent_settlement_mm\n1,0.5\n2,0.7\n1e308,0.9\n");
-    let message = MeasuredData::read(&path, RigKind::CyclicBox, None).unwrap_err().to_string();
+    let message = MeasuredData::read(&path, comparable_rig("cyclic_box"), None).unwrap_err().to_string();
     fs::remove_file(&path).unwrap();
     assert!(message.contains(&path.display().to_string()), "{message}");
     assert!(message.contains("data row 3, column 'cycle'"), "{message}");
@@ -222,8 +222,8 @@ fn curves_sharing_fewer_than_three_samples_are_not_compared() {
             ],
         )
     };
-    let measured = MeasuredData::from_curves("lab.csv", RigKind::PushTest, vec![curve("lab.csv")]).unwrap();
-    let message = format!("{:#}", compare(RigKind::PushTest, &[curve("run")], &measured).unwrap_err());
+    let measured = MeasuredData::from_curves("lab.csv", comparable_rig("push_test"), vec![curve("lab.csv")]).unwrap();
+    let message = format!("{:#}", compare(comparable_rig("push_test"), &[curve("run")], &measured).unwrap_err());
     assert!(message.contains("share fewer than 3 measured samples of lateral_displacement_mm"), "{message}");
 }
 
@@ -236,7 +236,7 @@ fn repeats_split_into_curves_of_their_own() {
         "target_normal_stress_kPa,repeat,shear_displacement_mm,shear_stress_kPa\n\
          100,1,0,0\n100,1,1,50\n100,2,0,0\n100,2,1,55\n200,1,0,0\n200,1,1,90\n200,2,0,0\n200,2,1,95\n",
     );
-    let data = MeasuredData::read(&path, RigKind::DirectShear, None).unwrap();
+    let data = MeasuredData::read(&path, comparable_rig("direct_shear"), None).unwrap();
     fs::remove_file(&path).unwrap();
     let labels: Vec<String> = data.curves().iter().map(Curve::label).collect();
     assert_eq!(labels, ["100 kPa, repeat 1", "100 kPa, repeat 2", "200 kPa, repeat 1", "200 kPa, repeat 2"]);

@@ -3,9 +3,9 @@
 //! peak, phase, Mohr–Coulomb and LRF3.5 errors, with the right words, and a
 //! headline error that follows its stated formula.
 
-use crate::util::scratch;
+use crate::util::{comparable_rig, scratch};
 use ballast::compare::report::PHASE_WEIGHT;
-use ballast::compare::{Comparison, Curve, MeasuredData, RigKind, compare};
+use ballast::compare::{Comparison, Curve, MeasuredData, compare};
 use ballast::output::{Channel, SeriesWriter};
 use std::fs;
 use std::path::PathBuf;
@@ -52,12 +52,12 @@ fn words(comparison: &Comparison, curve: usize) -> Vec<&str> {
 fn direct_shear_phases_say_how_much_and_which_way() {
     let measured = MeasuredData::from_curves(
         "lab.csv",
-        RigKind::DirectShear,
+        comparable_rig("direct_shear"),
         vec![shear_curve("lab.csv", 100.0, 100.0, 1.0), shear_curve("lab.csv", 200.0, 180.0, 1.0)],
     )
     .unwrap();
     let simulated = [shear_curve("run100", 100.0, 82.0, 0.6), shear_curve("run200", 200.0, 225.0, 1.1)];
-    let comparison = compare(RigKind::DirectShear, &simulated, &measured).unwrap();
+    let comparison = compare(comparable_rig("direct_shear"), &simulated, &measured).unwrap();
     assert_eq!(
         comparison.curves[0].summary,
         "at 100 kPa: pre-peak stiffness 18 % low; peak shear stress 18 % low; \
@@ -128,14 +128,14 @@ fn mohr_coulomb_errors_from_runs_read_as_files() {
             path
         })
         .collect();
-    let measured = MeasuredData::read(&lab, RigKind::DirectShear, None).unwrap();
+    let measured = MeasuredData::read(&lab, comparable_rig("direct_shear"), None).unwrap();
     let simulated: Vec<Curve> = runs
         .iter()
-        .flat_map(|run| MeasuredData::read(run, RigKind::DirectShear, None).unwrap().curves().to_vec())
+        .flat_map(|run| MeasuredData::read(run, comparable_rig("direct_shear"), None).unwrap().curves().to_vec())
         .collect();
     fs::remove_dir_all(&dir).unwrap();
 
-    let comparison = compare(RigKind::DirectShear, &simulated, &measured).unwrap();
+    let comparison = compare(comparable_rig("direct_shear"), &simulated, &measured).unwrap();
     let mc = comparison.mohr_coulomb.as_ref().unwrap();
     // Peaks are parabolas fitted over a window of the skewed curve: 0.05 %
     // below the true peak here (measured), the same fraction at every
@@ -151,7 +151,7 @@ fn mohr_coulomb_errors_from_runs_read_as_files() {
     assert!(text.contains("cohesion 5.00 kPa vs 9.99 measured (-5.00 kPa)"), "{text}");
 
     // Two runs of three: the third curve is listed, the line has two points.
-    let partial = compare(RigKind::DirectShear, &simulated[..2], &measured).unwrap();
+    let partial = compare(comparable_rig("direct_shear"), &simulated[..2], &measured).unwrap();
     assert_eq!(partial.unmatched_measured, ["350 kPa"]);
     assert_eq!(partial.mohr_coulomb.as_ref().unwrap().measured.points, 2);
     assert!(partial.to_text().contains("not simulated: 350 kPa"));
@@ -165,12 +165,12 @@ fn mohr_coulomb_errors_from_runs_read_as_files() {
 fn the_headline_follows_its_formula_and_is_zero_for_a_perfect_model() {
     let measured = MeasuredData::from_curves(
         "lab.csv",
-        RigKind::DirectShear,
+        comparable_rig("direct_shear"),
         vec![shear_curve("lab.csv", 100.0, 100.0, 1.0), shear_curve("lab.csv", 200.0, 180.0, 1.0)],
     )
     .unwrap();
     let simulated = [shear_curve("a", 100.0, 90.0, 0.5), shear_curve("b", 200.0, 200.0, 1.2)];
-    let comparison = compare(RigKind::DirectShear, &simulated, &measured).unwrap();
+    let comparison = compare(comparable_rig("direct_shear"), &simulated, &measured).unwrap();
     let n = comparison.curves.len() as f64;
     let expected: f64 = comparison
         .curves
@@ -189,7 +189,7 @@ fn the_headline_follows_its_formula_and_is_zero_for_a_perfect_model() {
     assert_eq!(json["headline"]["error"].as_f64(), Some(comparison.headline_error()));
     assert_eq!(json["curves"][1]["phases"][3]["words"], "dilation 20 % high");
 
-    let perfect = compare(RigKind::DirectShear, measured.curves(), &measured).unwrap();
+    let perfect = compare(comparable_rig("direct_shear"), measured.curves(), &measured).unwrap();
     assert_eq!(perfect.headline_error(), 0.0);
     assert!(words(&perfect, 0).iter().all(|w| w.ends_with("within 0.5 %")));
 }
@@ -214,8 +214,9 @@ fn push_curve(source: &str, f_max: f64, to: f64) -> Curve {
 #[test]
 fn push_test_lrf35_and_phases() {
     let measured =
-        MeasuredData::from_curves("stpt.csv", RigKind::PushTest, vec![push_curve("stpt.csv", 20.0, 4.0)]).unwrap();
-    let comparison = compare(RigKind::PushTest, &[push_curve("run", 18.0, 4.0)], &measured).unwrap();
+        MeasuredData::from_curves("stpt.csv", comparable_rig("push_test"), vec![push_curve("stpt.csv", 20.0, 4.0)])
+            .unwrap();
+    let comparison = compare(comparable_rig("push_test"), &[push_curve("run", 18.0, 4.0)], &measured).unwrap();
     let curve = &comparison.curves[0];
     let lrf = curve.lrf35.unwrap();
     let exact = 20.0 * (3.5 - 0.8 * (1.0 - (-3.5f64 / 0.8).exp()));
@@ -224,7 +225,7 @@ fn push_test_lrf35_and_phases() {
     assert_eq!(curve.summary, "initial stiffness 10 % low; force up to 1 mm 10 % low; force from 1 to 3.5 mm 10 % low");
 
     // A model that stops at 2 mm: half the range, no LRF3.5, no late phase.
-    let short = compare(RigKind::PushTest, &[push_curve("run", 22.0, 2.0)], &measured).unwrap();
+    let short = compare(comparable_rig("push_test"), &[push_curve("run", 22.0, 2.0)], &measured).unwrap();
     let curve = &short.curves[0];
     assert!((curve.coverage.fraction - 0.5).abs() < 1e-12);
     assert_eq!(curve.lrf35, None);
@@ -250,7 +251,7 @@ fn cyclic_box_first_cycles_and_long_term_rate() {
             (Channel::new("permanent_settlement", "mm"), cycles.iter().map(|n| 5.0 + 4.0 * n.log10()).collect()),
         ],
     );
-    let measured = MeasuredData::from_curves("box.csv", RigKind::CyclicBox, vec![lab]).unwrap();
+    let measured = MeasuredData::from_curves("box.csv", comparable_rig("cyclic_box"), vec![lab]).unwrap();
     // Model: a trace of 20 samples a cycle, 10 + 2 log10 N at each cycle's
     // end plus an elastic part that vanishes there.
     let cycle: Vec<f64> = (0..=1980).map(|k| 1.0 + k as f64 / 20.0).collect();
@@ -263,7 +264,7 @@ fn cyclic_box_first_cycles_and_long_term_rate() {
             (Channel::dimensionless("cycle"), cycle),
         ],
     );
-    let comparison = compare(RigKind::CyclicBox, &[run], &measured).unwrap();
+    let comparison = compare(comparable_rig("cyclic_box"), &[run], &measured).unwrap();
     let curve = &comparison.curves[0];
     assert_eq!(curve.main.column, "permanent_settlement_mm");
     assert_eq!(curve.main.points, 100);

@@ -10,7 +10,7 @@
 //! rig.
 
 use crate::util::fuzz::{self, Dictionary, apply, edits, keep_crash, no_panic, words};
-use crate::util::scratch;
+use crate::util::{comparable_rig, scratch};
 use ballast::compare::{Curve, CurveKey, MeasuredData, RigKind, compare};
 use proptest::prelude::*;
 use proptest::sample::Index;
@@ -18,7 +18,7 @@ use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::sync::LazyLock;
 
-const RIGS: [RigKind; 3] = [RigKind::DirectShear, RigKind::PushTest, RigKind::CyclicBox];
+static RIGS: LazyLock<[RigKind; 3]> = LazyLock::new(|| ["direct_shear", "push_test", "cyclic_box"].map(comparable_rig));
 
 /// A measured file of each rig, with every channel it compares: direct
 /// shear at two normal stresses (and two repeats of one), a push test, a
@@ -129,7 +129,7 @@ fn read(path: &Path, rig: RigKind, curve_column: Option<&str>) -> Result<bool, S
 /// that reads.
 #[test]
 fn the_seeds_read() {
-    for (seed, rig) in SEEDS.iter().zip(RIGS) {
+    for (seed, rig) in SEEDS.iter().zip(*RIGS) {
         let path = scratch(&format!("fuzz_measured_seed_{rig:?}")).join("seed.csv");
         std::fs::write(&path, seed).expect("writing a seed");
         let measured = MeasuredData::read(&path, rig, None).unwrap_or_else(|e| panic!("{rig:?}: {e}"));
@@ -169,7 +169,7 @@ proptest! {
 #[test]
 fn the_crash_corpus_gives_data_or_errors() {
     for file in fuzz::corpus("measured") {
-        for rig in RIGS {
+        for rig in *RIGS {
             assert!(read(&file, rig, None).is_ok(), "{} as {rig:?} data", file.display());
         }
     }

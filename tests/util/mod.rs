@@ -6,6 +6,7 @@ pub mod fuzz;
 pub mod measured;
 pub mod slurm;
 
+use ballast::compare::RigKind;
 use ballast::contact::law::{InteractionSpec, PairTable};
 use ballast::material::Material;
 use ballast::math::{Pose, Quat, Real, Vec3};
@@ -19,6 +20,11 @@ use rapier3d_f64::geometry::SharedShape;
 use std::f64::consts::PI;
 use std::path::PathBuf;
 use std::sync::{Condvar, Mutex};
+
+/// The comparable rig registered as `name` (`direct_shear`).
+pub fn comparable_rig(name: &str) -> RigKind {
+    RigKind::from_name(name).unwrap_or_else(|| panic!("no comparable rig '{name}'"))
+}
 
 /// The cores a test holds while it runs a rig or a diagnosis, out of the
 /// machine's: a rig run takes as many as its threads (the quick rigs' tests
