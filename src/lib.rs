@@ -31,16 +31,18 @@
 //!   forces are gathered in a fixed order ([`contact::partition`]), so
 //!   results are bitwise the same whatever the thread count.
 //! - [`rig`]: the laboratory tests (direct shear, push test, cyclic box,
-//!   calibration rigs); each prepares its specimen, drives its structures
-//!   through [`load`] functions and [`control`] servos, and names its channels.
+//!   calibration rigs); each keeps [`rig::RigContract`]: it prepares its
+//!   specimen, drives its structures through [`load`] functions and
+//!   [`control`] servos, names its channels and declares what a comparison
+//!   reads. [`rig::registry`] lists them, one line each.
 //! - [`shape`] and [`specimen`]: spheres, clumps and scanned stones; gradings
 //!   and where new stones go.
 //! - [`scenario`]: the file format and its checks ([`error`]: every input
 //!   error names the file, the key and the value).
 //! - [`output`], [`replay`]: what a run writes; state hashes and checkpoints.
-//! - [`compare`]: aligns a run with a measured file, per rig and phase
-//!   ([`curve`]: interpolation and areas on sampled curves, which the rigs
-//!   use too).
+//! - [`compare`]: aligns a run with a measured file, by the channels,
+//!   phases and metrics the rig declares ([`curve`]: interpolation and areas
+//!   on sampled curves, which the rigs use too).
 //! - [`diagnose`]: which physical effect the model is missing, by trial runs
 //!   with each registered effect, calibrated on null cases.
 //! - [`executor`]: where runs are made ([`executor::job`]: the job folder a
