@@ -131,12 +131,10 @@ pub fn boundary_rows(scenario: &LoadedScenario) -> Vec<usize> {
 /// that loads it (a sleeper) nor a base of its own material (the push test's
 /// subgrade). Every stone–structure row where the rig names no wall.
 pub fn wall_rows(scenario: &LoadedScenario) -> Vec<usize> {
-    let rig = toml::Value::try_from(&scenario.scenario.rig).ok();
-    let wall = rig.as_ref().and_then(|r| r.get("wall_material")?.as_str().map(String::from));
     let rows = boundary_rows(scenario);
-    let Some(wall) = wall else { return rows };
     let s = &scenario.scenario;
-    rows.into_iter().filter(|&k| s.interactions[k].materials.contains(&wall)).collect()
+    let Some(wall) = s.rig.wall_material() else { return rows };
+    rows.into_iter().filter(|&k| s.interactions[k].materials.iter().any(|m| m == wall)).collect()
 }
 
 /// The shape names the fills use, with their specs' indices.

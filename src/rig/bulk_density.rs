@@ -328,4 +328,8 @@ impl RigContract for BulkDensity {
             },
         ]
     }
+
+    fn wall_material(spec: &Self::Spec) -> Option<&str> {
+        Some(&spec.wall_material)
+    }
 }

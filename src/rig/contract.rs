@@ -69,6 +69,12 @@ pub trait RigContract: Sized + Debug + Clone + Serialize + DeserializeOwned {
         None
     }
 
+    /// The material of the walls that hold the specimen (not the part that
+    /// loads it), for the diagnosis's boundary friction.
+    fn wall_material(_spec: &Self::Spec) -> Option<&str> {
+        None
+    }
+
     /// The scenario's value of the loading a curve key sets
     /// ([`crate::compare::rig::CurveKeySetting`]), for a rig that takes one.
     fn curve_key_value(_spec: &Self::Spec) -> Option<Real> {

@@ -714,4 +714,8 @@ impl RigContract for CyclicBox {
     fn comparison() -> Option<&'static Comparable> {
         Some(&COMPARISON)
     }
+
+    fn wall_material(spec: &Self::Spec) -> Option<&str> {
+        Some(&spec.wall_material)
+    }
 }

@@ -405,4 +405,8 @@ impl RigContract for DirectShear {
     fn curve_key_value(spec: &Self::Spec) -> Option<Real> {
         Some(spec.normal_stress_kpa)
     }
+
+    fn wall_material(spec: &Self::Spec) -> Option<&str> {
+        Some(&spec.wall_material)
+    }
 }

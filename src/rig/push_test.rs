@@ -678,6 +678,10 @@ impl RigContract for PushTest {
     fn comparison() -> Option<&'static Comparable> {
         Some(&COMPARISON)
     }
+
+    fn wall_material(spec: &Self::Spec) -> Option<&str> {
+        Some(&spec.wall_material)
+    }
 }
 
 /// A cuboid collider centred at `centre` with `half` extents.

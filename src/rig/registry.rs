@@ -67,6 +67,13 @@ macro_rules! registry {
                 }
             }
 
+            /// The material of the walls that hold the specimen, if the rig has walls.
+            pub fn wall_material(&self) -> Option<&str> {
+                match self {
+                    $(RigSpec::$variant(spec) => <$rig>::wall_material(spec),)*
+                }
+            }
+
             /// The scenario's value of the loading a curve key sets.
             pub fn curve_key_value(&self) -> Option<Real> {
                 match self {

@@ -360,4 +360,8 @@ impl RigContract for Repose {
             },
         ]
     }
+
+    fn wall_material(spec: &Self::Spec) -> Option<&str> {
+        Some(&spec.wall_material)
+    }
 }
