@@ -35,7 +35,8 @@ macro_rules! registry {
         }
 
         /// Every rig's `kind`, in registry order.
-        pub const NAMES: &[&str] = &[$($name),*];
+        #[cfg(test)]
+        const NAMES: &[&str] = &[$($name),*];
 
         /// The rigs that can be compared with measurements, in registry order.
         pub fn comparable_rigs() -> Vec<RigKind> {
