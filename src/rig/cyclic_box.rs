@@ -396,6 +396,11 @@ const PERMANENT_SETTLEMENT: Declared = Declared::new("permanent_settlement", "mm
 /// Last cycle of the first-cycles phase (the rapid compaction stage).
 const FIRST_CYCLES: Real = 10.0;
 
+/// Channels sampled into series.csv and read by a comparison, declared once.
+const CYCLE: Declared = Declared::new("cycle", "");
+const LOAD: Declared = Declared::new("load", "kN");
+const SETTLEMENT: Declared = Declared::new("settlement", "mm");
+
 /// What a comparison reads: the permanent settlement at each whole cycle N
 /// (the value at cycle = N, the end of the cycle's unloading). Phases: the
 /// settlement by cycle 10, and the long-term rate, the slope against
@@ -406,12 +411,12 @@ const FIRST_CYCLES: Real = 10.0;
 static COMPARISON: Comparable = Comparable {
     title: "cyclic box",
     channels: &[
-        (Declared::new("cycle", ""), Role::Independent),
+        (CYCLE, Role::Independent),
         // A per-cycle column is what box tests report; the raw trace
         // gives the same per-cycle values at cycle ends.
         (PERMANENT_SETTLEMENT, Role::Main),
-        (Declared::new("settlement", "mm"), Role::Main),
-        (Declared::new("load", "kN"), Role::Compared),
+        (SETTLEMENT, Role::Main),
+        (LOAD, Role::Compared),
         (Declared::new("time", "s"), Role::Context),
     ],
     secondary: None,
@@ -598,10 +603,10 @@ impl RigContract for CyclicBox {
 
     fn channels(&self) -> Vec<Channel> {
         vec![
-            Channel::dimensionless("cycle"),
-            Channel::new("load", "kN"),
-            Channel::new("settlement", "mm"),
-            Channel::new("permanent_settlement", "mm"),
+            CYCLE.channel(),
+            LOAD.channel(),
+            SETTLEMENT.channel(),
+            PERMANENT_SETTLEMENT.channel(),
             Channel::new("max_settlement", "mm"),
             Channel::new("sleeper_reaction", "kN"),
             Channel::new("sleeper_velocity", "mm_s"),

@@ -115,22 +115,29 @@ const NORMAL_STRESS: Declared = Declared::new("normal_stress", "kPa");
 /// Dilation positive up: compared, and the curve beside the shear stress.
 const VERTICAL_DISPLACEMENT: Declared = Declared::new("vertical_displacement", "mm");
 
+/// Channels sampled into series.csv and read by a comparison, declared once.
+const SHEAR_DISPLACEMENT: Declared = Declared::new("shear_displacement", "mm");
+const SHEAR_STRESS: Declared = Declared::new("shear_stress", "kPa");
+const TARGET_NORMAL_STRESS: Declared = Declared::new("target_normal_stress", "kPa");
+const COORDINATION_NUMBER: Declared = Declared::new("coordination_number", "");
+const POROSITY: Declared = Declared::new("porosity", "");
+
 /// What a comparison reads: the shear stress against the shear
 /// displacement, one run per target normal stress. Phases: the pre-peak
 /// stiffness, the peak, the post-peak (residual) stress, and the dilation.
 static COMPARISON: Comparable = Comparable {
     title: "direct shear",
     channels: &[
-        (Declared::new("shear_displacement", "mm"), Role::Independent),
-        (Declared::new("shear_stress", "kPa"), Role::Main),
+        (SHEAR_DISPLACEMENT, Role::Independent),
+        (SHEAR_STRESS, Role::Main),
         (NORMAL_STRESS, Role::Context),
         (VERTICAL_DISPLACEMENT, Role::Compared),
-        (Declared::new("coordination_number", ""), Role::Compared),
-        (Declared::new("porosity", ""), Role::Compared),
+        (COORDINATION_NUMBER, Role::Compared),
+        (POROSITY, Role::Compared),
     ],
     secondary: Some(VERTICAL_DISPLACEMENT),
     curve_key: Some(CurveKeySetting {
-        column: Declared::new("target_normal_stress", "kPa"),
+        column: TARGET_NORMAL_STRESS,
         setting: "rig.normal_stress_kpa",
         unit: "kPa",
         measured: NORMAL_STRESS,
@@ -306,16 +313,16 @@ impl RigContract for DirectShear {
 
     fn channels(&self) -> Vec<Channel> {
         vec![
-            Channel::new("shear_displacement", "mm"),
-            Channel::new("shear_stress", "kPa"),
-            Channel::new("normal_stress", "kPa"),
-            Channel::new("target_normal_stress", "kPa"),
-            Channel::new("vertical_displacement", "mm"),
-            Channel::dimensionless("coordination_number"),
+            SHEAR_DISPLACEMENT.channel(),
+            SHEAR_STRESS.channel(),
+            NORMAL_STRESS.channel(),
+            TARGET_NORMAL_STRESS.channel(),
+            VERTICAL_DISPLACEMENT.channel(),
+            COORDINATION_NUMBER.channel(),
             Channel::dimensionless("contacts"),
             Channel::new("max_contact_force", "N"),
             Channel::new("mean_contact_force", "N"),
-            Channel::dimensionless("porosity"),
+            POROSITY.channel(),
         ]
     }
 

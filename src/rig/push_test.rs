@@ -261,16 +261,17 @@ impl PushTest {
     }
 }
 
+/// Channels sampled into series.csv and read by a comparison, declared once.
+const LATERAL_DISPLACEMENT: Declared = Declared::new("lateral_displacement", "mm");
+const LATERAL_FORCE: Declared = Declared::new("lateral_force", "kN");
+
 /// What a comparison reads: the lateral force against the lateral
 /// displacement. Phases: the initial stiffness, the mean force up to 1 mm
 /// and from 1 to 3.5 mm (the two parts of LRF3.5, kept apart to tell early
 /// contact stiffness from shoulder and crib resistance).
 static COMPARISON: Comparable = Comparable {
     title: "push test",
-    channels: &[
-        (Declared::new("lateral_displacement", "mm"), Role::Independent),
-        (Declared::new("lateral_force", "kN"), Role::Main),
-    ],
+    channels: &[(LATERAL_DISPLACEMENT, Role::Independent), (LATERAL_FORCE, Role::Main)],
     secondary: None,
     curve_key: None,
     main_sampling: MainSampling::AsSampled,
@@ -571,8 +572,8 @@ impl RigContract for PushTest {
 
     fn channels(&self) -> Vec<Channel> {
         vec![
-            Channel::new("lateral_displacement", "mm"),
-            Channel::new("lateral_force", "kN"),
+            LATERAL_DISPLACEMENT.channel(),
+            LATERAL_FORCE.channel(),
             Channel::new("vertical_displacement", "mm"),
             Channel::dimensionless("contacts_on_sleeper"),
             Channel::new("ballast_resistance", "kN"),
