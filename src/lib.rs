@@ -48,6 +48,9 @@
 //! - [`executor`]: where runs are made ([`executor::job`]: the job folder a
 //!   worker runs, and resumes); [`run_cache_admin`]: `cache list`, `prune`.
 //! - [`sweep`]: a scenario over a grid of overrides, `sweep.csv` and plots.
+//! - [`preview`]: the rig and its stones as a run starts, drawn (SVG, VTK)
+//!   and checked (overlaps, fills, drives, servo probes, specimen size)
+//!   without a time step.
 //! - [`bench`]: the peers' benchmark scenarios; [`cli`]: the commands.
 
 pub mod bench;
@@ -64,6 +67,7 @@ pub mod load;
 pub mod material;
 pub mod math;
 pub mod output;
+pub mod preview;
 pub mod replay;
 pub mod rig;
 pub mod run;

@@ -19,6 +19,18 @@ enum Command {
     /// Prepare the specimen (or resume a checkpoint), run the rig and write
     /// series.csv, summary.json, VTK snapshots, plots and a checkpoint.
     Run(RunArgs),
+    /// Build the rig and place the stones without a time step, in seconds:
+    /// preview.svg (three views and an isometric one), VTK of the parts and
+    /// stones, and checks (overlaps, fills, drives, servo probes, specimen
+    /// size) printed and written to preview_checks.txt.
+    Preview {
+        scenario: PathBuf,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Output folder [default: out/<scenario name>-preview].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Compare a scenario's runs with measurements: metrics and where the
     /// model fails (report.html, comparison.json, history.jsonl).
     Compare {
@@ -259,6 +271,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run(args) => report(run_scenario(args)),
+        Command::Preview { scenario, overrides, out } => report(preview(&scenario, &overrides, out)),
         Command::Compare { scenario, measured, overrides, curve_column, out, cache, executor } => {
             let executor = executor.choice();
             size_pool(&executor);
@@ -356,6 +369,13 @@ fn run_scenario(args: RunArgs) -> anyhow::Result<String> {
         serde_json::to_string_pretty(&outcome.summary["results"]).unwrap_or_default(),
         outcome.out.display()
     ))
+}
+
+/// `ballast preview`: the same loader (and input errors) as `run`.
+fn preview(scenario: &std::path::Path, overrides: &[String], out: Option<PathBuf>) -> anyhow::Result<String> {
+    let loaded = scenario::load(scenario, overrides)?;
+    let out = out.unwrap_or_else(|| ballast::preview::default_out(&loaded));
+    ballast::preview::preview(&loaded, &ballast::preview::PreviewOptions { out })
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -9,6 +9,7 @@ use crate::compare::rig::Comparable;
 use crate::error::InputResult;
 use crate::math::Real;
 use crate::output::channel::Channel;
+use crate::preview::Layout;
 use crate::scenario::{BuiltWorld, LoadedScenario};
 use crate::world::World;
 use serde::Serialize;
@@ -79,5 +80,13 @@ pub trait RigContract: Sized + Debug + Clone + Serialize + DeserializeOwned {
     /// ([`crate::compare::rig::CurveKeySetting`]), for a rig that takes one.
     fn curve_key_value(_spec: &Self::Spec) -> Option<Real> {
         None
+    }
+
+    /// What `ballast preview` draws and checks ahead of a run: the
+    /// container, the drives and the specimen-size rules, as set up by
+    /// `new` (default: none declared, so the drive checks say "not
+    /// checkable" rather than pass).
+    fn layout(&self, _world: &World) -> Layout {
+        Layout::default()
     }
 }

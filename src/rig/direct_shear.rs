@@ -13,6 +13,7 @@ use crate::compare::rig::{Comparable, CurveKeySetting, Declared, MainSampling, M
 use crate::error::{InputError, InputResult};
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
+use crate::preview::{Container, Drive, DriveKind, Layout, SizeRule};
 use crate::scenario::rig_spec::{DirectShearSpec, Half};
 use crate::scenario::{BuiltWorld, LoadedScenario};
 use crate::sense;
@@ -230,6 +231,46 @@ impl RigContract for DirectShear {
             curve: Vec::new(),
             test_laws,
         })
+    }
+
+    /// The box from its floor to the plate's start, the shear (the moving
+    /// half, with the block when it is the lower one) and the plate's servo;
+    /// box length and width against 5 x d_max.
+    fn layout(&self, world: &World) -> Layout {
+        let spec = &self.spec;
+        let floor = if self.block.is_some() { spec.lower_height } else { 0.0 };
+        let top = self.plate_z(world);
+        let mut shear = vec![self.moving()];
+        if spec.moving_half == Half::Lower {
+            shear.extend(self.block);
+        }
+        let travel = Vec3::new(spec.shear_displacement, 0.0, 0.0);
+        let moving = world.structures.list[self.moving()].name.clone();
+        let rule = "issue 16's rule for large ballast shear boxes (seed 000: 300 mm / 53 mm = 5.7); \
+                    ASTM D3080 asks 10 x d_max of soil specimens";
+        Layout {
+            container: Some(Container {
+                name: "shear box",
+                lo: Vec3::new(0.0, 0.0, floor),
+                hi: Vec3::new(spec.length, spec.width, top),
+            }),
+            drives: Some(vec![
+                Drive {
+                    name: format!("shear: {moving} moves {:.1} mm along +x", 1e3 * spec.shear_displacement),
+                    structures: shear,
+                    kind: DriveKind::Prescribed { travel },
+                },
+                Drive {
+                    name: "normal stress servo".into(),
+                    structures: vec![self.plate.structure],
+                    kind: DriveKind::Servo { direction: self.plate.into_specimen },
+                },
+            ]),
+            size_rules: vec![
+                SizeRule { dimension: "box width", size: spec.width, factor: 5.0, source: rule },
+                SizeRule { dimension: "box length", size: spec.length, factor: 5.0, source: rule },
+            ],
+        }
     }
 
     /// Takes the test parameters of `spec` (normal stress, speed, target),

@@ -14,6 +14,7 @@ use crate::compare::RigKind;
 use crate::error::InputResult;
 use crate::math::Real;
 use crate::output::channel::Channel;
+use crate::preview::Layout;
 use crate::scenario::{BuiltWorld, LoadedScenario};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
@@ -145,6 +146,12 @@ macro_rules! registry {
             pub fn summary(&self, world: &World) -> serde_json::Value {
                 match self {
                     $(Rig::$variant(rig) => rig.summary(world),)*
+                }
+            }
+
+            pub fn layout(&self, world: &World) -> Layout {
+                match self {
+                    $(Rig::$variant(rig) => rig.layout(world),)*
                 }
             }
 

@@ -8,7 +8,7 @@ pub mod rig_spec;
 mod spec;
 mod validate;
 
-pub use build::{BuiltWorld, bond_params, build_world, materials_and_laws, spec_of_template};
+pub use build::{BuiltWorld, bond_params, build_world, fill_grading, materials_and_laws, spec_of_template};
 pub use overrides::apply_override;
 pub use rig_spec::RigSpec;
 pub use spec::*;

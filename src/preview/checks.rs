@@ -1,0 +1,371 @@
+//! The checks a preview makes before any step: parts that overlap, stones
+//! placed inside parts (a fill reaching outside its container), drives on
+//! fixed parts, prescribed motions into other parts, servos whose probe no
+//! stone can touch, and the specimen's size against its largest stone.
+
+use super::{DriveKind, Layout};
+use crate::math::{Pose, Real, Vec3};
+use crate::scenario::{LoadedScenario, fill_grading};
+use crate::world::World;
+use crate::world::structures::{Motion, SurfaceFrame};
+use rapier3d_f64::parry::query;
+
+/// Penetration below this is touching (faces shared by two parts, rounding
+/// in user coordinates), m: 0.01 mm.
+pub const TOLERANCE: Real = 1e-5;
+
+/// A prescribed travel is checked at this many poses along it.
+const TRAVEL_STEPS: usize = 16;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Level {
+    Ok,
+    NotCheckable,
+    Warning,
+    Error,
+}
+
+impl Level {
+    fn word(self) -> &'static str {
+        match self {
+            Level::Ok => "ok",
+            Level::NotCheckable => "n/a",
+            Level::Warning => "WARNING",
+            Level::Error => "ERROR",
+        }
+    }
+}
+
+/// One check's outcome.
+#[derive(Debug, Clone)]
+pub struct Finding {
+    pub level: Level,
+    pub check: &'static str,
+    pub text: String,
+}
+
+impl Finding {
+    fn new(level: Level, check: &'static str, text: impl Into<String>) -> Finding {
+        Finding { level, check, text: text.into() }
+    }
+}
+
+/// Every check, in the order printed.
+pub fn run(loaded: &LoadedScenario, world: &World, layout: &Layout) -> Vec<Finding> {
+    let frames = world.structures.frames();
+    let mut findings = overlaps(world, &frames);
+    findings.extend(stones_in_parts(world, &frames));
+    let rig = loaded.scenario.rig.name();
+    match &layout.drives {
+        Some(drives) if !drives.is_empty() => {
+            findings.extend(drives_on_fixed_parts(world, layout));
+            findings.extend(motions_into_parts(world, &frames, layout));
+            findings.extend(unreachable_probes(world, layout));
+        }
+        Some(_) => findings.push(Finding::new(Level::Ok, "drives", format!("rig {rig} drives no part"))),
+        None => findings.push(Finding::new(
+            Level::NotCheckable,
+            "drives",
+            format!(
+                "not checkable for rig {rig}: its drives are in code (drive on a fixed part, motion into a part, servo probe)"
+            ),
+        )),
+    }
+    findings.extend(specimen_size(loaded, world, layout));
+    findings
+}
+
+/// The text printed and written to preview_checks.txt.
+pub fn report(findings: &[Finding]) -> String {
+    let mut text = String::new();
+    for f in findings {
+        text.push_str(&format!("{:<8} {}: {}\n", f.level.word(), f.check, f.text));
+    }
+    let count = |level: Level| findings.iter().filter(|f| f.level == level).count();
+    text.push_str(&format!("{} errors, {} warnings\n", count(Level::Error), count(Level::Warning)));
+    text
+}
+
+/// How deep two colliders interpenetrate, m (0 where they do not; None
+/// where parry has no query for the pair, as for two half-spaces).
+fn penetration(a: &SurfaceFrame, pose_a: &Pose, b: &SurfaceFrame) -> Option<Real> {
+    let contact = query::contact(pose_a, a.shape.as_ref(), &b.pose, b.shape.as_ref(), 0.0).ok()?;
+    Some(contact.map_or(0.0, |c| (-c.dist).max(0.0)))
+}
+
+/// The stones' bounding box (empty when there are none).
+fn stone_bounds(world: &World) -> (Vec3, Vec3) {
+    let s = &world.stones;
+    s.ball_position.iter().zip(&s.ball_radius).fold(
+        (Vec3::splat(Real::INFINITY), Vec3::splat(Real::NEG_INFINITY)),
+        |(lo, hi), (&c, &r)| (lo.min(c - Vec3::splat(r)), hi.max(c + Vec3::splat(r))),
+    )
+}
+
+/// Parts whose colliders interpenetrate. Two fixed parts may overlap where
+/// no stone is (the container's walls meet at their corners as slabs); an
+/// overlap that involves a moving part, or lies where the stones are, is
+/// reported.
+fn overlaps(world: &World, frames: &[SurfaceFrame]) -> Vec<Finding> {
+    let list = &world.structures.list;
+    let (stones_lo, stones_hi) = stone_bounds(world);
+    let mut found: Vec<(u32, u32, Real)> = Vec::new();
+    for (i, a) in frames.iter().enumerate() {
+        for b in &frames[i + 1..] {
+            if a.structure == b.structure {
+                continue;
+            }
+            let Some(depth) = penetration(a, &a.pose, b) else { continue };
+            if depth <= TOLERANCE {
+                continue;
+            }
+            let both_fixed = [a, b].iter().all(|f| list[f.structure as usize].motion == Motion::Fixed);
+            if both_fixed {
+                let (x, y) = (a.shape.compute_aabb(&a.pose), b.shape.compute_aabb(&b.pose));
+                let (lo, hi) = (x.mins.max(y.mins).max(stones_lo), x.maxs.min(y.maxs).min(stones_hi));
+                if (0..3).any(|k| lo[k] >= hi[k]) {
+                    continue;
+                }
+            }
+            match found.iter_mut().find(|f| (f.0, f.1) == (a.structure, b.structure)) {
+                Some(f) => f.2 = f.2.max(depth),
+                None => found.push((a.structure, b.structure, depth)),
+            }
+        }
+    }
+    if found.is_empty() {
+        return vec![Finding::new(
+            Level::Ok,
+            "parts overlap",
+            format!("none deeper than {} mm (touching faces are not overlaps)", 1e3 * TOLERANCE),
+        )];
+    }
+    found
+        .into_iter()
+        .map(|(a, b, depth)| {
+            Finding::new(
+                Level::Error,
+                "parts overlap",
+                format!(
+                    "{} and {} interpenetrate by {:.2} mm",
+                    list[a as usize].name,
+                    list[b as usize].name,
+                    1e3 * depth
+                ),
+            )
+        })
+        .collect()
+}
+
+/// Stones placed inside a part: a fill region reaching outside its
+/// container, or across a sleeper. (A rig that checks its fills against
+/// its box refuses such a scenario when it is loaded, as `run` does.)
+fn stones_in_parts(world: &World, frames: &[SurfaceFrame]) -> Vec<Finding> {
+    let s = &world.stones;
+    let boxes: Vec<_> = frames.iter().map(|f| f.shape.compute_aabb(&f.pose)).collect();
+    let mut per_part = vec![(0usize, 0.0 as Real); world.structures.list.len()];
+    let mut stones_inside = vec![false; s.len()];
+    for (ball, (&c, &r)) in s.ball_position.iter().zip(&s.ball_radius).enumerate() {
+        let sphere = rapier3d_f64::parry::shape::Ball::new(r);
+        let pose = Pose::from_translation(c);
+        for (frame, aabb) in frames.iter().zip(&boxes) {
+            let near = (0..3).all(|k| c[k] + r > aabb.mins[k] && c[k] - r < aabb.maxs[k]);
+            if !frame.enabled || !near {
+                continue;
+            }
+            let Ok(Some(contact)) = query::contact(&pose, &sphere, &frame.pose, frame.shape.as_ref(), 0.0) else {
+                continue;
+            };
+            if -contact.dist > TOLERANCE {
+                let stone = s.ball_body[ball] as usize;
+                let entry = &mut per_part[frame.structure as usize];
+                if !stones_inside[stone] {
+                    entry.0 += 1;
+                }
+                stones_inside[stone] = true;
+                entry.1 = entry.1.max(-contact.dist);
+            }
+        }
+    }
+    let mut findings: Vec<Finding> = per_part
+        .iter()
+        .enumerate()
+        .filter(|(_, (count, _))| *count > 0)
+        .map(|(k, (count, depth))| {
+            Finding::new(
+                Level::Error,
+                "stones inside a part",
+                format!(
+                    "{count} stones placed inside {} (up to {:.1} mm deep): a fill region reaches outside the \
+                     container or into a part; move fill[].region",
+                    world.structures.list[k].name,
+                    1e3 * depth
+                ),
+            )
+        })
+        .collect();
+    if findings.is_empty() {
+        findings.push(Finding::new(
+            Level::Ok,
+            "fill regions",
+            format!("all {} stones placed clear of every part (the fills lie inside the container)", s.len()),
+        ));
+    }
+    findings
+}
+
+fn drives_on_fixed_parts(world: &World, layout: &Layout) -> Vec<Finding> {
+    let list = &world.structures.list;
+    let mut findings = Vec::new();
+    for d in layout.drives.iter().flatten() {
+        for &k in &d.structures {
+            if list[k].motion == Motion::Fixed {
+                findings.push(Finding::new(
+                    Level::Error,
+                    "drive on a fixed part",
+                    format!("{}: {} is fixed and cannot move", d.name, list[k].name),
+                ));
+            }
+        }
+    }
+    if findings.is_empty() {
+        findings.push(Finding::new(Level::Ok, "drive on a fixed part", "every driven part can move"));
+    }
+    findings
+}
+
+/// Each prescribed motion swept over its travel: a moving collider that
+/// comes to interpenetrate a part it did not at the start.
+fn motions_into_parts(world: &World, frames: &[SurfaceFrame], layout: &Layout) -> Vec<Finding> {
+    let list = &world.structures.list;
+    let mut findings = Vec::new();
+    let mut prescribed = 0;
+    for d in layout.drives.iter().flatten() {
+        let DriveKind::Prescribed { travel } = d.kind else { continue };
+        prescribed += 1;
+        let moving = |f: &SurfaceFrame| d.structures.contains(&(f.structure as usize));
+        'pairs: for a in frames.iter().filter(|f| moving(f)) {
+            for b in frames.iter().filter(|f| !moving(f) && f.enabled) {
+                let start = penetration(a, &a.pose, b).unwrap_or(0.0);
+                for step in 1..=TRAVEL_STEPS {
+                    let fraction = step as Real / TRAVEL_STEPS as Real;
+                    let mut pose = a.pose;
+                    pose.translation += fraction * travel;
+                    let depth = penetration(a, &pose, b).unwrap_or(0.0);
+                    if depth > start + TOLERANCE {
+                        findings.push(Finding::new(
+                            Level::Error,
+                            "motion into a part",
+                            format!(
+                                "{}: {} enters {} by {:.2} mm after {:.1} mm of its {:.1} mm travel",
+                                d.name,
+                                list[a.structure as usize].name,
+                                list[b.structure as usize].name,
+                                1e3 * (depth - start),
+                                1e3 * fraction * travel.length(),
+                                1e3 * travel.length()
+                            ),
+                        ));
+                        break 'pairs;
+                    }
+                }
+            }
+        }
+    }
+    if findings.is_empty() {
+        findings.push(Finding::new(
+            Level::Ok,
+            "motion into a part",
+            format!("{prescribed} prescribed motions swept over their travel: no part enters another"),
+        ));
+    }
+    findings
+}
+
+/// A servo's probe is the stones' force on its part: some stone must lie
+/// ahead of the part, within its footprint across the direction it presses.
+fn unreachable_probes(world: &World, layout: &Layout) -> Vec<Finding> {
+    let s = &world.stones;
+    let frames = world.structures.frames();
+    let mut findings = Vec::new();
+    for d in layout.drives.iter().flatten() {
+        let DriveKind::Servo { direction } = d.kind else { continue };
+        let part = frames.iter().filter(|f| d.structures.contains(&(f.structure as usize)));
+        let (lo, hi) = part.fold((Vec3::splat(Real::INFINITY), Vec3::splat(Real::NEG_INFINITY)), |(lo, hi), f| {
+            let b = f.shape.compute_aabb(&f.pose);
+            (lo.min(b.mins), hi.max(b.maxs))
+        });
+        let centre = 0.5 * (lo + hi);
+        let across = |k: usize| direction[k].abs() < 0.5;
+        let touchable = s.ball_position.iter().zip(&s.ball_radius).filter(|&(&c, &r)| {
+            (c - centre).dot(direction) > 0.0 && (0..3).all(|k| !across(k) || (c[k] + r > lo[k] && c[k] - r < hi[k]))
+        });
+        let count = touchable.count();
+        let names: Vec<&str> = d.structures.iter().map(|&k| world.structures.list[k].name.as_str()).collect();
+        findings.push(if count == 0 {
+            Finding::new(
+                Level::Error,
+                "servo probe",
+                format!("{}: no stone lies ahead of {} within its footprint; the servo would never meet a force", d.name, names.join(", ")),
+            )
+        } else {
+            Finding::new(Level::Ok, "servo probe", format!("{}: {count} balls lie ahead of {}", d.name, names.join(", ")))
+        });
+    }
+    findings
+}
+
+/// The largest stone size, m: the smallest sieve that passes every fill's
+/// grading whole, else the largest stone's bounding diameter.
+pub fn d_max(loaded: &LoadedScenario, world: &World) -> Option<(Real, &'static str)> {
+    let mut graded: Option<Real> = None;
+    for (k, fill) in loaded.scenario.fills.iter().enumerate() {
+        let Ok(Some(grading)) = fill_grading(loaded, k, fill) else { continue };
+        let top = grading
+            .sizes_mm()
+            .iter()
+            .zip(grading.passing())
+            .filter(|&(_, &p)| p >= 100.0 - 1e-9)
+            .map(|(&d, _)| d)
+            .fold(Real::INFINITY, Real::min);
+        let top = if top.is_finite() { top } else { grading.sizes_mm().iter().cloned().fold(0.0, Real::max) };
+        graded = Some(graded.unwrap_or(0.0).max(1e-3 * top));
+    }
+    if let Some(d) = graded {
+        return Some((d, "the grading's top sieve size"));
+    }
+    let s = &world.stones;
+    let largest = (0..s.len()).map(|b| world.templates[s.shape[b] as usize].bounding_radius).fold(0.0, Real::max);
+    (largest > 0.0).then_some((2.0 * largest, "the largest stone's bounding diameter"))
+}
+
+fn specimen_size(loaded: &LoadedScenario, world: &World, layout: &Layout) -> Vec<Finding> {
+    let rig = loaded.scenario.rig.name();
+    if layout.size_rules.is_empty() {
+        return vec![Finding::new(
+            Level::NotCheckable,
+            "specimen size",
+            format!("no specimen-size rule is stated for rig {rig}"),
+        )];
+    }
+    let Some((d, how)) = d_max(loaded, world) else {
+        return vec![Finding::new(Level::NotCheckable, "specimen size", "no stones to size")];
+    };
+    layout
+        .size_rules
+        .iter()
+        .map(|rule| {
+            let ratio = rule.size / d;
+            let text = format!(
+                "{} {:.0} mm / d_max {:.1} mm ({how}) = {ratio:.2}, rule >= {} ({})",
+                rule.dimension,
+                1e3 * rule.size,
+                1e3 * d,
+                rule.factor,
+                rule.source
+            );
+            let level = if ratio + 1e-9 < rule.factor { Level::Warning } else { Level::Ok };
+            Finding::new(level, "specimen size", text)
+        })
+        .collect()
+}
