@@ -87,10 +87,41 @@ pub fn report(findings: &[Finding]) -> String {
 }
 
 /// How deep two colliders interpenetrate, m (0 where they do not; None
-/// where parry has no query for the pair, as for two half-spaces).
+/// for two half-spaces, which always meet). A half-space is the solid
+/// below its plane, as the contacts read it (`SurfaceGeometry`): the depth
+/// of the other collider's deepest vertex.
 fn penetration(a: &SurfaceFrame, pose_a: &Pose, b: &SurfaceFrame) -> Option<Real> {
-    let contact = query::contact(pose_a, a.shape.as_ref(), &b.pose, b.shape.as_ref(), 0.0).ok()?;
-    Some(contact.map_or(0.0, |c| (-c.dist).max(0.0)))
+    match (a.shape.as_halfspace(), b.shape.as_halfspace()) {
+        (Some(_), Some(_)) => None,
+        (Some(h), None) => Some(below_plane(pose_a.rotation * h.normal, pose_a.translation, &vertices(b, &b.pose))),
+        (None, Some(h)) => Some(below_plane(b.pose.rotation * h.normal, b.pose.translation, &vertices(a, pose_a))),
+        (None, None) => {
+            let contact = query::contact(pose_a, a.shape.as_ref(), &b.pose, b.shape.as_ref(), 0.0).ok()?;
+            Some(contact.map_or(0.0, |c| (-c.dist).max(0.0)))
+        }
+    }
+}
+
+/// A cuboid's corners or a mesh's vertices at `pose` (the shapes a
+/// structure has besides half-spaces).
+fn vertices(f: &SurfaceFrame, pose: &Pose) -> Vec<Vec3> {
+    if let Some(c) = f.shape.as_cuboid() {
+        let h = c.half_extents;
+        (0..8)
+            .map(|k| {
+                let sign = |bit: u32| if k & bit == 0 { -1.0 } else { 1.0 };
+                pose.transform_point(Vec3::new(sign(1) * h.x, sign(2) * h.y, sign(4) * h.z))
+            })
+            .collect()
+    } else if let Some(mesh) = f.shape.as_trimesh() {
+        mesh.vertices().iter().map(|&v| pose.transform_point(v)).collect()
+    } else {
+        Vec::new()
+    }
+}
+
+fn below_plane(normal: Vec3, point: Vec3, vertices: &[Vec3]) -> Real {
+    vertices.iter().map(|&v| -(v - point).dot(normal)).fold(0.0, Real::max)
 }
 
 /// The stones' bounding box (empty when there are none).
@@ -166,24 +197,22 @@ fn stones_in_parts(world: &World, frames: &[SurfaceFrame]) -> Vec<Finding> {
     let mut per_part = vec![(0usize, 0.0 as Real); world.structures.list.len()];
     let mut stones_inside = vec![false; s.len()];
     for (ball, (&c, &r)) in s.ball_position.iter().zip(&s.ball_radius).enumerate() {
-        let sphere = rapier3d_f64::parry::shape::Ball::new(r);
-        let pose = Pose::from_translation(c);
         for (frame, aabb) in frames.iter().zip(&boxes) {
             let near = (0..3).all(|k| c[k] + r > aabb.mins[k] && c[k] - r < aabb.maxs[k]);
             if !frame.enabled || !near {
                 continue;
             }
-            let Ok(Some(contact)) = query::contact(&pose, &sphere, &frame.pose, frame.shape.as_ref(), 0.0) else {
-                continue;
-            };
-            if -contact.dist > TOLERANCE {
+            // The overlap the contacts would see at the first step.
+            let Some(point) = frame.geometry.closest_point(c) else { continue };
+            let depth = r - point.distance;
+            if depth > TOLERANCE {
                 let stone = s.ball_body[ball] as usize;
                 let entry = &mut per_part[frame.structure as usize];
                 if !stones_inside[stone] {
                     entry.0 += 1;
                 }
                 stones_inside[stone] = true;
-                entry.1 = entry.1.max(-contact.dist);
+                entry.1 = entry.1.max(depth);
             }
         }
     }
