@@ -398,3 +398,125 @@ fn specimen_size(loaded: &LoadedScenario, world: &World, layout: &Layout) -> Vec
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::preview::{Drive, Layout};
+    use crate::rig::Rig;
+    use crate::scenario;
+    use rapier3d_f64::geometry::SharedShape;
+    use std::path::Path;
+
+    /// A shipped scenario built as a preview builds it, with its layout.
+    fn built(file: &str, overrides: &[&str]) -> (LoadedScenario, World, Layout) {
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let loaded = scenario::load(&Path::new("scenarios").join(file), &overrides).unwrap();
+        let mut built = scenario::build_world(&loaded).unwrap();
+        let rig = Rig::new(&loaded, &mut built).unwrap();
+        let layout = rig.layout(&built.world);
+        (loaded, built.world, layout)
+    }
+
+    fn quick_box() -> (LoadedScenario, World, Layout) {
+        built("direct_shear_quick.toml", &["fill.0.count=60"])
+    }
+
+    fn levels(findings: &[Finding], check: &str) -> Vec<Level> {
+        findings.iter().filter(|f| f.check == check).map(|f| f.level).collect()
+    }
+
+    #[test]
+    fn the_quick_shear_box_passes_every_check() {
+        let (loaded, world, layout) = quick_box();
+        let findings = run(&loaded, &world, &layout);
+        assert!(findings.iter().all(|f| f.level == Level::Ok), "{}", report(&findings));
+        for check in ["parts overlap", "fill regions", "drive on a fixed part", "motion into a part", "servo probe"] {
+            assert_eq!(levels(&findings, check), [Level::Ok], "{check}");
+        }
+    }
+
+    #[test]
+    fn a_part_inside_another_overlaps_and_touching_faces_do_not() {
+        let (_, mut world, _) = quick_box();
+        let frames = world.structures.frames();
+        // The halves touch along z = lower_height (no gap): not an overlap.
+        assert_eq!(levels(&overlaps(&world, &frames), "parts overlap"), [Level::Ok]);
+        // A kinematic block reaching 10 mm into the lower half's x0 wall.
+        let part = (SharedShape::cuboid(0.02, 0.02, 0.02), Pose::from_translation(Vec3::new(0.01, 0.075, 0.025)));
+        world.add_structure("intruder", Motion::Kinematic, Pose::IDENTITY, vec![part], 0, 0.0);
+        let found = overlaps(&world, &world.structures.frames());
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert!(found[0].level == Level::Error && found[0].text.contains("lower_half and intruder"), "{found:?}");
+        assert!(found[0].text.contains("10.00 mm"), "{found:?}");
+    }
+
+    #[test]
+    fn stones_placed_through_a_wall_are_found() {
+        // settle's fill reaches above its open box (allowed: stones fall in).
+        let (_, world, _) = built("settle.toml", &["fill.0.count=40"]);
+        assert_eq!(levels(&stones_in_parts(&world, &world.structures.frames()), "fill regions"), [Level::Ok]);
+        let (_, world, _) = built("settle.toml", &["fill.0.count=40", "fill.0.region=[[-0.1, 0.0, 0.0], [0.3, 0.3, 0.9]]"]);
+        let found = stones_in_parts(&world, &world.structures.frames());
+        assert!(found.iter().any(|f| f.level == Level::Error && f.text.contains("inside wall_x0")), "{found:?}");
+    }
+
+    #[test]
+    fn a_drive_on_a_fixed_part_is_an_error() {
+        let (_, world, _) = built("settle.toml", &["fill.0.count=10"]);
+        let floor = world.structures.find("floor").unwrap();
+        let drive = Drive { name: "lift".into(), structures: vec![floor], kind: DriveKind::Servo { direction: Vec3::Z } };
+        let layout = Layout { drives: Some(vec![drive]), ..Default::default() };
+        let found = drives_on_fixed_parts(&world, &layout);
+        assert!(found[0].level == Level::Error && found[0].text.contains("floor is fixed"), "{found:?}");
+        let (_, world, layout) = quick_box();
+        assert_eq!(levels(&drives_on_fixed_parts(&world, &layout), "drive on a fixed part"), [Level::Ok]);
+    }
+
+    #[test]
+    fn a_prescribed_motion_into_another_part_is_found_and_the_shear_is_clear() {
+        let (_, world, layout) = quick_box();
+        let frames = world.structures.frames();
+        assert_eq!(levels(&motions_into_parts(&world, &frames, &layout), "motion into a part"), [Level::Ok]);
+        // The lower half lifted 20 mm into the upper half's walls.
+        let lower = world.structures.find("lower_half").unwrap();
+        let lift = Drive {
+            name: "lift".into(),
+            structures: vec![lower],
+            kind: DriveKind::Prescribed { travel: Vec3::new(0.0, 0.0, 0.02) },
+        };
+        let layout = Layout { drives: Some(vec![lift]), ..Default::default() };
+        let found = motions_into_parts(&world, &frames, &layout);
+        assert!(found[0].level == Level::Error && found[0].text.contains("lower_half enters upper_half"), "{found:?}");
+    }
+
+    #[test]
+    fn a_servo_pressing_away_from_the_stones_has_no_probe() {
+        let (_, world, layout) = quick_box();
+        assert_eq!(levels(&unreachable_probes(&world, &layout), "servo probe"), [Level::Ok]);
+        let plate = world.structures.find("top_plate").unwrap();
+        let up = Drive { name: "up".into(), structures: vec![plate], kind: DriveKind::Servo { direction: Vec3::Z } };
+        let layout = Layout { drives: Some(vec![up]), ..Default::default() };
+        assert_eq!(levels(&unreachable_probes(&world, &layout), "servo probe"), [Level::Error]);
+    }
+
+    #[test]
+    fn a_box_narrower_than_five_stones_is_a_warning_with_its_rule() {
+        let (loaded, world, layout) = quick_box();
+        assert_eq!(levels(&specimen_size(&loaded, &world, &layout), "specimen size"), [Level::Ok, Level::Ok]);
+        // 40 mm stones in the 150 mm box: 3.75 x d_max.
+        let (loaded, world, layout) =
+            built("direct_shear_quick.toml", &["fill.0.count=20", "fill.0.sieve_sizes_mm=[40.0, 16.0, 12.0]"]);
+        let found = specimen_size(&loaded, &world, &layout);
+        assert!(found.iter().all(|f| f.level == Level::Warning), "{found:?}");
+        assert!(found[0].text.contains("= 3.75, rule >= 5") && found[0].text.contains("300 mm / 53 mm"), "{found:?}");
+    }
+
+    #[test]
+    fn a_rig_without_declared_drives_is_not_checkable_rather_than_passed() {
+        let (loaded, world, layout) = built("push_test_quick.toml", &[]);
+        let findings = run(&loaded, &world, &layout);
+        let drives = findings.iter().find(|f| f.check == "drives").unwrap();
+        assert!(drives.level == Level::NotCheckable && drives.text.contains("its drives are in code"), "{drives:?}");
+    }
+}

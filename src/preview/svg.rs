@@ -125,11 +125,13 @@ pub fn write(
             x + 14.0,
             y + 24.0
         );
+        // Part faces behind the stones, their outlines over them.
+        draw_parts(&mut svg, view, &frame, g, true);
         draw_stones(&mut svg, view, &frame, g);
-        draw_parts(&mut svg, view, &frame, g);
+        draw_parts(&mut svg, view, &frame, g, false);
         if let (Some(c), View::Ortho { right, up, .. }) = (container, view) {
-            dimension(&mut svg, &frame, view, c, right, false);
-            dimension(&mut svg, &frame, view, c, up, true);
+            dimension(&mut svg, &frame, view, g, c, right, false);
+            dimension(&mut svg, &frame, view, g, c, up, true);
         }
     }
     legend(&mut svg, g, container, findings);
@@ -155,11 +157,20 @@ fn draw_stones(svg: &mut String, view: View, frame: &Frame, g: &Geometry) {
     svg.push_str("</g>\n");
 }
 
-fn draw_parts(svg: &mut String, view: View, frame: &Frame, g: &Geometry) {
+/// The parts' faces (`faces`: filled, no outline) or their outlines.
+fn draw_parts(svg: &mut String, view: View, frame: &Frame, g: &Geometry, faces: bool) {
     for (k, part) in g.parts.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
         let dash = if part.motion == Motion::Fixed { "" } else { r#" stroke-dasharray="6 3""# };
-        let _ = write!(svg, r#"<g stroke="{colour}" fill="{colour}" fill-opacity="0.12" stroke-width="1.5"{dash}>"#);
+        let style = if faces {
+            format!(r#"stroke="none" fill="{colour}" fill-opacity="0.15""#)
+        } else {
+            format!(r#"stroke="{colour}" fill="none" stroke-width="1.5"{dash}"#)
+        };
+        if faces && matches!(view, View::Iso) {
+            continue;
+        }
+        let _ = write!(svg, r#"<g {style}>"#);
         for &[lo, hi] in &part.boxes {
             match view {
                 View::Ortho { .. } => {
@@ -177,7 +188,7 @@ fn draw_parts(svg: &mut String, view: View, frame: &Frame, g: &Geometry) {
                     let c = box_corners(lo, hi).map(|p| frame.page(view, p));
                     let d: String =
                         EDGES.iter().map(|&(i, j)| format!("M{:.1},{:.1}L{:.1},{:.1}", c[i].0, c[i].1, c[j].0, c[j].1)).collect();
-                    let _ = write!(svg, r#"<path d="{d}" fill="none"/>"#);
+                    let _ = write!(svg, r#"<path d="{d}"/>"#);
                 }
             }
         }
@@ -186,14 +197,15 @@ fn draw_parts(svg: &mut String, view: View, frame: &Frame, g: &Geometry) {
 }
 
 /// A dimension line of the container along world axis `axis`: below the
-/// box for a horizontal one, left of it for a vertical one.
-fn dimension(svg: &mut String, frame: &Frame, view: View, c: Container, axis: usize, vertical: bool) {
+/// scene for a horizontal one, left of it for a vertical one.
+fn dimension(svg: &mut String, frame: &Frame, view: View, g: &Geometry, c: Container, axis: usize, vertical: bool) {
     let (a, b) = (frame.page(view, c.lo), frame.page(view, c.hi));
+    let (scene_lo, scene_hi) = (frame.page(view, g.lo), frame.page(view, g.hi));
     let length_mm = 1e3 * (c.hi[axis] - c.lo[axis]);
     let style = r##"stroke="#000" stroke-width="1""##;
     let tick = 5.0;
     if vertical {
-        let x = a.0.min(b.0) - 28.0;
+        let x = scene_lo.0.min(scene_hi.0) - 22.0;
         let (y0, y1) = (a.1.max(b.1), a.1.min(b.1));
         let _ = write!(
             svg,
@@ -208,7 +220,7 @@ fn dimension(svg: &mut String, frame: &Frame, view: View, c: Container, axis: us
             0.5 * (y0 + y1)
         );
     } else {
-        let y = a.1.max(b.1) + 28.0;
+        let y = scene_lo.1.max(scene_hi.1) + 22.0;
         let (x0, x1) = (a.0.min(b.0), a.0.max(b.0));
         let _ = write!(
             svg,
