@@ -22,6 +22,7 @@
 //! - Rigs: `direct_shear`, `push_test`, `cyclic_box`, `calibration`.
 //! - Comparison and diagnosis: `compare_metrics`, `compare_measured`,
 //!   `compare_rigs`, `diagnose`.
+//! - `preview`: the rig drawn and checked without a time step.
 //! - Many runs: `sweep` (its input), `slurm_executor` (against a Slurm
 //!   cluster on this machine, which `util::slurm` starts).
 
@@ -47,6 +48,7 @@ mod load_functions;
 mod load_train_passage;
 mod output_series;
 mod psd_grading;
+mod preview;
 mod push_test;
 mod resting_and_bouncing;
 mod rig_input_errors;
