@@ -57,8 +57,11 @@ fn preview_draws_and_checks_every_quick_rig_in_seconds() {
 #[test]
 fn preview_reports_a_small_box_as_a_warning_and_still_draws() {
     let out = scratch("preview_small_box").join("out");
-    let output =
-        ballast_preview(&out, "direct_shear_quick.toml", &["fill.0.count=20", "fill.0.sieve_sizes_mm=[40.0, 16.0, 12.0]"]);
+    let output = ballast_preview(
+        &out,
+        "direct_shear_quick.toml",
+        &["fill.0.count=20", "fill.0.sieve_sizes_mm=[40.0, 16.0, 12.0]"],
+    );
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(output.status.success(), "{stdout}");
     assert!(stdout.contains("WARNING  specimen size: box width 150 mm / d_max 40.0 mm"), "{stdout}");
@@ -68,10 +71,13 @@ fn preview_reports_a_small_box_as_a_warning_and_still_draws() {
 #[test]
 fn preview_refuses_bad_input_as_run_does_and_writes_nothing() {
     let out = scratch("preview_bad_input").join("out");
-    let output = ballast_preview(&out, "direct_shear_quick.toml", &["fill.0.region=[[0.0, 0.0, 0.0], [0.2, 0.15, 0.34]]"]);
+    let output =
+        ballast_preview(&out, "direct_shear_quick.toml", &["fill.0.region=[[0.0, 0.0, 0.0], [0.2, 0.15, 0.34]]"]);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "{stderr}");
-    for part in ["direct_shear_quick.toml", "fill[0].region", "[0.2, 0.15, 0.34]", "reaches outside the direct shear box"] {
+    for part in
+        ["direct_shear_quick.toml", "fill[0].region", "[0.2, 0.15, 0.34]", "reaches outside the direct shear box"]
+    {
         assert!(stderr.contains(part), "'{part}' missing from: {stderr}");
     }
     assert!(!out.exists(), "nothing written");

@@ -127,10 +127,12 @@ fn below_plane(normal: Vec3, point: Vec3, vertices: &[Vec3]) -> Real {
 /// The stones' bounding box (empty when there are none).
 fn stone_bounds(world: &World) -> (Vec3, Vec3) {
     let s = &world.stones;
-    s.ball_position.iter().zip(&s.ball_radius).fold(
-        (Vec3::splat(Real::INFINITY), Vec3::splat(Real::NEG_INFINITY)),
-        |(lo, hi), (&c, &r)| (lo.min(c - Vec3::splat(r)), hi.max(c + Vec3::splat(r))),
-    )
+    s.ball_position
+        .iter()
+        .zip(&s.ball_radius)
+        .fold((Vec3::splat(Real::INFINITY), Vec3::splat(Real::NEG_INFINITY)), |(lo, hi), (&c, &r)| {
+            (lo.min(c - Vec3::splat(r)), hi.max(c + Vec3::splat(r)))
+        })
 }
 
 /// Parts whose colliders interpenetrate. Two fixed parts may overlap where
@@ -335,10 +337,18 @@ fn unreachable_probes(world: &World, layout: &Layout) -> Vec<Finding> {
             Finding::new(
                 Level::Error,
                 "servo probe",
-                format!("{}: no stone lies ahead of {} within its footprint; the servo would never meet a force", d.name, names.join(", ")),
+                format!(
+                    "{}: no stone lies ahead of {} within its footprint; the servo would never meet a force",
+                    d.name,
+                    names.join(", ")
+                ),
             )
         } else {
-            Finding::new(Level::Ok, "servo probe", format!("{}: {count} balls lie ahead of {}", d.name, names.join(", ")))
+            Finding::new(
+                Level::Ok,
+                "servo probe",
+                format!("{}: {count} balls lie ahead of {}", d.name, names.join(", ")),
+            )
         });
     }
     findings
@@ -456,7 +466,8 @@ mod tests {
         // settle's fill reaches above its open box (allowed: stones fall in).
         let (_, world, _) = built("settle.toml", &["fill.0.count=40"]);
         assert_eq!(levels(&stones_in_parts(&world, &world.structures.frames()), "fill regions"), [Level::Ok]);
-        let (_, world, _) = built("settle.toml", &["fill.0.count=40", "fill.0.region=[[-0.1, 0.0, 0.0], [0.3, 0.3, 0.9]]"]);
+        let (_, world, _) =
+            built("settle.toml", &["fill.0.count=40", "fill.0.region=[[-0.1, 0.0, 0.0], [0.3, 0.3, 0.9]]"]);
         let found = stones_in_parts(&world, &world.structures.frames());
         assert!(found.iter().any(|f| f.level == Level::Error && f.text.contains("inside wall_x0")), "{found:?}");
     }
@@ -465,7 +476,8 @@ mod tests {
     fn a_drive_on_a_fixed_part_is_an_error() {
         let (_, world, _) = built("settle.toml", &["fill.0.count=10"]);
         let floor = world.structures.find("floor").unwrap();
-        let drive = Drive { name: "lift".into(), structures: vec![floor], kind: DriveKind::Servo { direction: Vec3::Z } };
+        let drive =
+            Drive { name: "lift".into(), structures: vec![floor], kind: DriveKind::Servo { direction: Vec3::Z } };
         let layout = Layout { drives: Some(vec![drive]), ..Default::default() };
         let found = drives_on_fixed_parts(&world, &layout);
         assert!(found[0].level == Level::Error && found[0].text.contains("floor is fixed"), "{found:?}");

@@ -186,8 +186,10 @@ fn draw_parts(svg: &mut String, view: View, frame: &Frame, g: &Geometry, faces: 
                 }
                 View::Iso => {
                     let c = box_corners(lo, hi).map(|p| frame.page(view, p));
-                    let d: String =
-                        EDGES.iter().map(|&(i, j)| format!("M{:.1},{:.1}L{:.1},{:.1}", c[i].0, c[i].1, c[j].0, c[j].1)).collect();
+                    let d: String = EDGES
+                        .iter()
+                        .map(|&(i, j)| format!("M{:.1},{:.1}L{:.1},{:.1}", c[i].0, c[i].1, c[j].0, c[j].1))
+                        .collect();
                     let _ = write!(svg, r#"<path d="{d}"/>"#);
                 }
             }

@@ -246,8 +246,9 @@ impl RigContract for DirectShear {
         }
         let travel = Vec3::new(spec.shear_displacement, 0.0, 0.0);
         let moving = world.structures.list[self.moving()].name.clone();
-        let rule = "issue 16's rule for large ballast shear boxes (seed 000: 300 mm / 53 mm = 5.7); \
-                    ASTM D3080 asks 10 x d_max of soil specimens";
+        // A warning only: real ballast boxes come close to it (300 mm / 53 mm = 5.7).
+        let rule = "issue 16's rule for ballast in large shear boxes, which real boxes come close to \
+                    (300 mm / 53 mm = 5.7); ASTM D3080 asks 10 x d_max of soil specimens";
         Layout {
             container: Some(Container {
                 name: "shear box",
