@@ -1,7 +1,7 @@
 //! The checks a preview makes before any step: parts that overlap, stones
 //! placed inside parts (a fill reaching outside its container), drives on
 //! fixed parts, prescribed motions into other parts, servos whose probe no
-//! stone can touch, and the specimen's size against its largest stone.
+//! stone can touch (and loads no stone can carry), and the specimen's size against its largest stone.
 
 use super::{DriveKind, Layout};
 use crate::math::{Pose, Real, Vec3};
@@ -313,14 +313,19 @@ fn motions_into_parts(world: &World, frames: &[SurfaceFrame], layout: &Layout) -
     findings
 }
 
-/// A servo's probe is the stones' force on its part: some stone must lie
-/// ahead of the part, within its footprint across the direction it presses.
+/// A servo's probe is the stones' force on its part, and a load on a part
+/// is carried by the stones: some stone must lie ahead of the part, within
+/// its footprint across the direction it presses.
 fn unreachable_probes(world: &World, layout: &Layout) -> Vec<Finding> {
     let s = &world.stones;
     let frames = world.structures.frames();
     let mut findings = Vec::new();
     for d in layout.drives.iter().flatten() {
-        let DriveKind::Servo { direction } = d.kind else { continue };
+        let (check, direction, fails) = match d.kind {
+            DriveKind::Servo { direction } => ("servo probe", direction, "the servo would never meet a force"),
+            DriveKind::Load { direction } => ("load path", direction, "nothing would carry the load"),
+            DriveKind::Prescribed { .. } => continue,
+        };
         let part = frames.iter().filter(|f| d.structures.contains(&(f.structure as usize)));
         let (lo, hi) = part.fold((Vec3::splat(Real::INFINITY), Vec3::splat(Real::NEG_INFINITY)), |(lo, hi), f| {
             let b = f.shape.compute_aabb(&f.pose);
@@ -336,19 +341,11 @@ fn unreachable_probes(world: &World, layout: &Layout) -> Vec<Finding> {
         findings.push(if count == 0 {
             Finding::new(
                 Level::Error,
-                "servo probe",
-                format!(
-                    "{}: no stone lies ahead of {} within its footprint; the servo would never meet a force",
-                    d.name,
-                    names.join(", ")
-                ),
+                check,
+                format!("{}: no stone lies ahead of {} within its footprint; {fails}", d.name, names.join(", ")),
             )
         } else {
-            Finding::new(
-                Level::Ok,
-                "servo probe",
-                format!("{}: {count} balls lie ahead of {}", d.name, names.join(", ")),
-            )
+            Finding::new(Level::Ok, check, format!("{}: {count} balls lie ahead of {}", d.name, names.join(", ")))
         });
     }
     findings
@@ -522,6 +519,19 @@ mod tests {
         let found = specimen_size(&loaded, &world, &layout);
         assert!(found.iter().all(|f| f.level == Level::Warning), "{found:?}");
         assert!(found[0].text.contains("= 3.75, rule >= 5") && found[0].text.contains("300 mm / 53 mm"), "{found:?}");
+    }
+
+    #[test]
+    fn the_cyclic_box_sleeper_load_meets_the_stones_and_one_beside_the_box_does_not() {
+        let (loaded, world, layout) = built("cyclic_box_quick.toml", &[]);
+        let findings = run(&loaded, &world, &layout);
+        assert!(findings.iter().all(|f| f.level <= Level::NotCheckable), "{}", report(&findings));
+        assert!(levels(&findings, "load path").iter().all(|&l| l == Level::Ok), "{}", report(&findings));
+        // The stones kept to one end, away from the sleeper.
+        let region = "fill.0.region=[[0.0, 0.0, 0.0], [0.06, 0.2, 0.3]]";
+        let (_, world, layout) = built("cyclic_box_quick.toml", &["fill.0.count=20", region]);
+        let found = unreachable_probes(&world, &layout);
+        assert!(found.iter().any(|f| f.check == "load path" && f.level == Level::Error), "{found:?}");
     }
 
     #[test]

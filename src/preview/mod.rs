@@ -57,6 +57,9 @@ pub enum DriveKind {
     /// A servo pressing along `direction` (unit, into the specimen) with
     /// the stones' force on its structure as its probe.
     Servo { direction: Vec3 },
+    /// A prescribed load pressing a part along `direction` onto the stones
+    /// (a sleeper's cyclic load): stones must lie ahead to carry it.
+    Load { direction: Vec3 },
 }
 
 /// A specimen dimension that should be at least `factor` x d_max.

@@ -35,6 +35,7 @@ use crate::compare::rig::{Comparable, Declared, MainSampling, Metric, Phase as C
 use crate::error::InputResult;
 use crate::math::{Pose, Real, Vec3};
 use crate::output::channel::Channel;
+use crate::preview::{Container, Drive, DriveKind, Layout};
 use crate::scenario::rig_spec::CyclicBoxSpec;
 use crate::scenario::{BuiltWorld, LoadedScenario};
 use crate::sense;
@@ -553,6 +554,31 @@ impl RigContract for CyclicBox {
     /// Takes the loading of `spec` (load, cycles or duration, preload and
     /// rest criteria), keeping the specimen: a what-if run from a prepared
     /// specimen. A new preload re-runs the preload hold before cycling.
+    /// The box, and the loads pressing the sleepers (through the rails,
+    /// where there are rails) and the compaction plate down onto the stones.
+    /// No specimen-size rule is stated for the box.
+    fn layout(&self, _world: &World) -> Layout {
+        let spec = &self.spec;
+        let load = |name: &str, structure: usize| Drive {
+            name: name.to_string(),
+            structures: vec![structure],
+            kind: DriveKind::Load { direction: -Vec3::Z },
+        };
+        let through = if self.rails.is_some() { " (through the rails)" } else { "" };
+        let mut drives: Vec<Drive> =
+            self.sleepers.iter().map(|s| load(&format!("cyclic load{through}"), s.structure)).collect();
+        drives.extend(self.plate.as_ref().map(|p| load("compaction", p.structure)));
+        Layout {
+            container: Some(Container {
+                name: "ballast box",
+                lo: Vec3::ZERO,
+                hi: Vec3::new(spec.length, spec.width, spec.height),
+            }),
+            drives: Some(drives),
+            size_rules: Vec::new(),
+        }
+    }
+
     fn reconfigure(&mut self, spec: &CyclicBoxSpec) {
         let unstarted = self.phase == Phase::Cycle && self.records.is_empty() && self.max_settlement == 0.0;
         if self.phase == Phase::Cycle && spec.preload != self.spec.preload {
