@@ -570,7 +570,7 @@ impl RigContract for CyclicBox {
         drives.extend(self.plate.as_ref().map(|p| load("compaction", p.structure)));
         Layout {
             container: Some(Container {
-                name: "ballast box",
+                name: "ballast box (walls raised to the fill top)",
                 lo: Vec3::ZERO,
                 hi: Vec3::new(spec.length, spec.width, spec.height),
             }),
