@@ -353,7 +353,7 @@ fn unreachable_probes(world: &World, layout: &Layout) -> Vec<Finding> {
 
 /// The largest stone size, m: the smallest sieve that passes every fill's
 /// grading whole, else the largest stone's bounding diameter.
-pub fn d_max(loaded: &LoadedScenario, world: &World) -> Option<(Real, &'static str)> {
+fn d_max(loaded: &LoadedScenario, world: &World) -> Option<(Real, &'static str)> {
     let mut graded: Option<Real> = None;
     for (k, fill) in loaded.scenario.fills.iter().enumerate() {
         let Ok(Some(grading)) = fill_grading(loaded, k, fill) else { continue };
