@@ -228,3 +228,25 @@ fn rigid_clumps_become_bonded_clumps_where_they_lie() {
     let d = w.stones.ball_position[0].distance(w.stones.ball_position[1]);
     assert!((d - 2.0 * R).abs() < 1e-4 * R, "the spinning pair's spheres at {d}, bonded at {}", 2.0 * R);
 }
+
+/// A scanned stone's `bonds` table makes it breakable as a clump's does:
+/// each of its ten fitted spheres becomes a body, glued to the others by
+/// bonds that hold the stone together (at least nine, a spanning tree),
+/// and bad bond parameters are refused with the shape's key.
+#[test]
+fn scanned_stones_with_bonds_are_breakable() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/triaxial_stones_quick.toml");
+    let bonded = |extra: &str| {
+        let overrides = [
+            "fill.0.shapes={ stone_004 = 1 }".to_string(),
+            "fill.0.count=4".to_string(),
+            format!("shape.0.bonds={{ tensile_strength = 1e6, shear_strength = 1.6e6{extra} }}"),
+        ];
+        ballast::scenario::load(&path, &overrides)
+    };
+    let built = ballast::scenario::build_world(&bonded("").unwrap()).unwrap();
+    assert_eq!(built.world.stones.len(), 40, "4 stones of 10 sphere bodies");
+    assert!(built.world.bonds.len() >= 4 * 9, "{} bonds for 4 stones of 10 spheres", built.world.bonds.len());
+    let error = bonded(", radius_ratio = 2.0").unwrap_err().to_string();
+    assert!(error.contains("shape[0].bonds.radius_ratio") && error.contains("is 2"), "{error}");
+}

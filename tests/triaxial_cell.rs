@@ -17,7 +17,11 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 fn quick() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/triaxial_cyclic_quick.toml")
+    scenario_file("triaxial_cyclic_quick.toml")
+}
+
+fn scenario_file(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
 }
 
 fn sun2016() -> PathBuf {
@@ -29,9 +33,14 @@ const LAB_LOAD: [&str; 2] = ["rig.parameters.q_min_kpa=45", "rig.parameters.q_ma
 
 /// Runs the quick scenario with `overrides` on one core; its summary's results.
 fn run(name: &str, overrides: &[&str]) -> Value {
+    run_scenario(&quick(), name, overrides)
+}
+
+/// Runs `path` with `overrides` on one core; its summary's results.
+fn run_scenario(path: &Path, name: &str, overrides: &[&str]) -> Value {
     let out = scratch(name);
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let loaded = scenario::load(&quick(), &overrides).unwrap();
+    let loaded = scenario::load(path, &overrides).unwrap();
     run_rig(&loaded, &RunOptions { out: out.clone(), threads: 1, ..Default::default() }).unwrap();
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     summary["results"].clone()
@@ -151,6 +160,37 @@ fn cyclic_permanent_axial_strain_grows_at_a_falling_rate() {
     assert!(late < 0.8 * early, "increments {steps:?}: early {early}, late {late}");
     let moduli = results["resilient_modulus_kPa"].as_array().unwrap();
     assert!(moduli.iter().filter_map(Value::as_f64).all(|m| m > 0.0), "{moduli:?}");
+}
+
+/// At the lab's load (sigma3 30 kPa, q 45-230 kPa, 5 Hz) the scanned
+/// stones of `triaxial_stones_quick.toml` stand where the quick cell's
+/// spheres collapse: the lab's stress ratio needs a mobilised friction
+/// angle of 52.5 degrees, which the stones exceed (56.7 at 9.3 % in the
+/// monotonic compression) and the spheres do not reach (28). Over two
+/// cycles the stones' permanent axial strain (at the last whole cycle's
+/// minimum load) stays below 10 % (seeds 3-5: 2.6, 3.0, 3.6 %) and the
+/// spheres' axial strain passes 10 % (they ratchet toward collapse: 28.0 %
+/// on seed 3); 10 % lies between. Two runs, ~70 s on one core.
+#[test]
+fn scanned_stones_carry_the_lab_load_that_collapses_spheres() {
+    let _cores = Cores::take(1);
+    let last = |results: &Value| {
+        let strain: Vec<f64> = serde_json::from_value(results["permanent_axial_strain"].clone()).unwrap();
+        *strain.last().unwrap_or_else(|| panic!("no whole cycle: {results}"))
+    };
+    let stones = last(&run_scenario(
+        &scenario_file("triaxial_stones_quick.toml"),
+        "triaxial_stones_lab_load",
+        &["rig.parameters.cycles=2"],
+    ));
+    let mut spheres_load = LAB_LOAD.to_vec();
+    spheres_load.push("rig.parameters.cycles=2");
+    // The spheres' run may stop at the rig's collapse strain before its
+    // second cycle ends: their strain is the last row's.
+    let spheres = number(&run("triaxial_spheres_lab_load", &spheres_load)["probes"]["axial_strain"]);
+    println!("axial strain after two cycles: stones {stones} (permanent), spheres {spheres}");
+    assert!(stones < 0.10, "the stones' permanent axial strain {stones}");
+    assert!(spheres > 0.10, "the spheres' permanent axial strain {spheres}");
 }
 
 /// The long-format file reads as it is: at the scenario's conditions its

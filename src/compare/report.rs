@@ -225,13 +225,18 @@ fn curve_text(text: &mut String, curve: &CurveComparison) {
         let _ =
             writeln!(text, "  LRF3.5 {:.3} kN mm vs {:.3} measured ({})", lrf.simulated, lrf.measured, percent(lrf));
     }
+    // The main channel's own name and unit: the cyclic box's settlement
+    // (mm) or the triaxial cell's permanent axial strain (a fraction).
+    let main = Channel::parse_column(&curve.main.column);
     for r in &curve.cycle_ranges {
         let _ = writeln!(
             text,
-            "  cycles {}-{}: mean settlement {:.3} mm vs {:.3} measured ({})",
+            "  cycles {}-{}: mean {} {:.4} {} vs {:.4} measured ({})",
             r.from_cycle,
             r.to_cycle,
+            main.name,
             r.settlement.simulated,
+            main.unit,
             r.settlement.measured,
             percent(&r.settlement)
         );

@@ -40,6 +40,15 @@ pub fn line_chart(
     draw(path, title, x_label, y_label, series).with_context(|| format!("drawing chart {}", path.display()))
 }
 
+/// More than three decades of positive abscissae (cycles 1 to 5e5 of a
+/// long cyclic test) are drawn on a log axis, as the labs plot them: on a
+/// linear one the first hundred cycles, where a model's run lies, are a
+/// vertical line at the origin.
+fn wants_log_x(xs: impl Iterator<Item = f64>) -> bool {
+    let (low, high) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), v| (low.min(v), high.max(v)));
+    low > 0.0 && high / low > 1e3
+}
+
 fn draw(
     path: &Path,
     title: &str,
@@ -48,8 +57,29 @@ fn draw(
     series: &[(String, Vec<(f64, f64)>)],
 ) -> anyhow::Result<()> {
     let points = || series.iter().flat_map(|(_, p)| p).filter(|p| is_finite(p));
-    let x_range = axis_range(points().map(|p| p.0));
     let y_range = axis_range(points().map(|p| p.1));
+    if wants_log_x(points().map(|p| p.0)) {
+        let (low, high) = points().fold((f64::INFINITY, 0.0f64), |(l, h), p| (l.min(p.0), h.max(p.0)));
+        let x_label = format!("{x_label} (log scale)");
+        draw_on(path, title, &x_label, y_label, series, (low / 1.2..high * 1.2).log_scale(), y_range)
+    } else {
+        draw_on(path, title, x_label, y_label, series, axis_range(points().map(|p| p.0)), y_range)
+    }
+}
+
+fn draw_on<X>(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+    x_range: X,
+    y_range: Range<f64>,
+) -> anyhow::Result<()>
+where
+    X: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
+    X::CoordDescType: plotters::coord::ranged1d::ValueFormatter<f64>,
+{
     let root = SVGBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
@@ -138,6 +168,21 @@ mod tests {
         assert!(svg.contains("<polyline"));
         assert!(svg.contains("<circle"), "the isolated point (0, 1) is drawn as a dot");
         assert!(!svg.contains("NaN") && !svg.contains("inf"));
+    }
+
+    /// Cycles 1 to 5e5 (a long cyclic test against a model's first 25) go
+    /// on a log axis, labelled so; a curve from 0, or of under three
+    /// decades, stays linear.
+    #[test]
+    fn long_positive_abscissae_get_a_log_axis() {
+        let lab = (0..=57).map(|k| (10f64.powf(k as f64 / 10.0), k as f64)).collect();
+        let model = (1..=25).map(|n| (n as f64, n as f64)).collect();
+        let svg = chart("log", &[("measured".into(), lab), ("model".into(), model)]);
+        assert!(svg.contains("shear strain (%) (log scale)"), "no log axis label");
+        let from_zero = (0..=1000).map(|n| (n as f64, 1.0)).collect();
+        assert!(!chart("linear", &[("run".into(), from_zero)]).contains("log scale"));
+        assert!(!wants_log_x([1.0, 999.0].into_iter()));
+        assert!(wants_log_x([1.0, 1001.0].into_iter()));
     }
 
     #[test]

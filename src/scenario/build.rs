@@ -154,7 +154,7 @@ fn template(loaded: &LoadedScenario, k: usize, spec: &ShapeSpec) -> InputResult<
                 list.iter().map(|s| Sphere { centre: s.centre * *scale, radius: s.radius * *scale }).collect();
             ShapeTemplate::clump(name.clone(), &scaled, &ClumpOptions::default()).map_err(with_key)
         }
-        ShapeSpec::Scanned { name, stl, spheres, units, rescale_to_mesh_volume, scale } => {
+        ShapeSpec::Scanned { name, stl, spheres, units, rescale_to_mesh_volume, scale, .. } => {
             let options =
                 ScannedOptions { units: *units, rescale_to_mesh_volume: *rescale_to_mesh_volume, ..Default::default() };
             let mut t = ShapeTemplate::from_stl(loaded.resolve(stl), *spheres, &options).map_err(with_key)?;
@@ -272,9 +272,9 @@ pub fn spec_of_template<'a>(scenario: &'a Scenario, template: &str) -> Option<&'
     scenario.shapes.iter().find(|x| template == x.name() || template.starts_with(&format!("{}@", x.name())))
 }
 
-/// The bond parameters of a breakable clump shape (None for rigid shapes).
+/// The bond parameters of a breakable clump or scanned shape (None for rigid shapes).
 pub fn bond_params(shape: &ShapeSpec, stone: &Material) -> Option<BondParams> {
-    let ShapeSpec::Clump { bonds: Some(b), .. } = shape else { return None };
+    let b = shape.bonds()?;
     Some(BondParams {
         modulus: b.modulus.unwrap_or(stone.youngs_modulus),
         stiffness_ratio: b.stiffness_ratio,

@@ -144,6 +144,10 @@ pub enum ShapeSpec {
         rescale_to_mesh_volume: bool,
         #[serde(default = "one")]
         scale: Real,
+        /// Make the stone breakable, as a clump's `bonds`: its fitted
+        /// spheres become bodies glued by parallel bonds.
+        #[serde(default)]
+        bonds: Option<BondSpec>,
     },
 }
 
@@ -152,6 +156,19 @@ impl ShapeSpec {
         match self {
             ShapeSpec::Sphere { name, .. } | ShapeSpec::Clump { name, .. } | ShapeSpec::Scanned { name, .. } => name,
         }
+    }
+
+    /// The bonds of a breakable clump or scanned stone.
+    pub fn bonds(&self) -> Option<&BondSpec> {
+        match self {
+            ShapeSpec::Sphere { .. } => None,
+            ShapeSpec::Clump { bonds, .. } | ShapeSpec::Scanned { bonds, .. } => bonds.as_ref(),
+        }
+    }
+
+    /// A shape of several spheres, which bonds can make breakable.
+    pub fn is_multi_sphere(&self) -> bool {
+        !matches!(self, ShapeSpec::Sphere { .. })
     }
 }
 

@@ -98,26 +98,7 @@ pub fn validate(loaded: &LoadedScenario) -> InputResult<()> {
             ShapeSpec::Clump { template, spheres, scale, bonds, .. } => {
                 positive(&key("scale"), *scale, "").or_else(|(k, m)| fail(k, m))?;
                 if let Some(b) = bonds {
-                    for (field, value, unit) in [
-                        ("bonds.tensile_strength", b.tensile_strength, "Pa"),
-                        ("bonds.shear_strength", b.shear_strength, "Pa"),
-                        ("bonds.stiffness_ratio", b.stiffness_ratio, ""),
-                        ("bonds.modulus", b.modulus.unwrap_or(1.0), "Pa"),
-                    ] {
-                        positive(&key(field), value, unit).or_else(|(k, m)| fail(k, m))?;
-                    }
-                    if !(b.radius_ratio > 0.0 && b.radius_ratio <= 1.0) {
-                        return fail(
-                            key("bonds.radius_ratio"),
-                            format!("is {}; allowed: 0 < lambda <= 1", b.radius_ratio),
-                        );
-                    }
-                    if !(0.0..=1.0).contains(&b.damping_ratio) {
-                        return fail(
-                            key("bonds.damping_ratio"),
-                            format!("is {}; allowed: 0 <= zeta <= 1", b.damping_ratio),
-                        );
-                    }
+                    check_bonds(&key, b).or_else(|(k, m)| fail(k, m))?;
                 }
                 match (template, spheres) {
                     (Some(_), None) => {}
@@ -148,11 +129,14 @@ pub fn validate(loaded: &LoadedScenario) -> InputResult<()> {
                     }
                 }
             }
-            ShapeSpec::Scanned { spheres, scale, .. } => {
+            ShapeSpec::Scanned { spheres, scale, bonds, .. } => {
                 if *spheres == 0 {
                     return fail(key("spheres"), "is 0; allowed: at least 1 (15 is typical)".into());
                 }
                 positive(&key("scale"), *scale, "").or_else(|(k, m)| fail(k, m))?;
+                if let Some(b) = bonds {
+                    check_bonds(&key, b).or_else(|(k, m)| fail(k, m))?;
+                }
             }
         }
     }
@@ -238,6 +222,25 @@ fn positive(key: &str, value: Real, unit: &str) -> Result<(), (String, String)> 
         let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
         Err((key.to_string(), format!("is {value}; allowed: a finite value > 0{unit}")))
     }
+}
+
+/// A breakable shape's bond parameters, `Ok` or (key, message).
+fn check_bonds(key: &dyn Fn(&str) -> String, b: &BondSpec) -> Result<(), (String, String)> {
+    for (field, value, unit) in [
+        ("bonds.tensile_strength", b.tensile_strength, "Pa"),
+        ("bonds.shear_strength", b.shear_strength, "Pa"),
+        ("bonds.stiffness_ratio", b.stiffness_ratio, ""),
+        ("bonds.modulus", b.modulus.unwrap_or(1.0), "Pa"),
+    ] {
+        positive(&key(field), value, unit)?;
+    }
+    if !(b.radius_ratio > 0.0 && b.radius_ratio <= 1.0) {
+        return Err((key("bonds.radius_ratio"), format!("is {}; allowed: 0 < lambda <= 1", b.radius_ratio)));
+    }
+    if !(0.0..=1.0).contains(&b.damping_ratio) {
+        return Err((key("bonds.damping_ratio"), format!("is {}; allowed: 0 <= zeta <= 1", b.damping_ratio)));
+    }
+    Ok(())
 }
 
 fn ordered(a: &str, b: &str) -> (String, String) {

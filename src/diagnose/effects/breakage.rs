@@ -1,9 +1,9 @@
-//! Breakage: the scenario's clumps become bonded (breakable) clumps whose
-//! bonds fail at a tensile strength (shear strength 1.6 times it, the ratio
+//! Breakage: the scenario's clumps and scanned stones become bonded
+//! (breakable) ones whose bonds fail at a tensile strength (shear strength 1.6 times it, the ratio
 //! of seed 004's strengths).
 
 use crate::diagnose::effect::{Effect, Scale, filled_shapes};
-use crate::scenario::{LoadedScenario, ShapeSpec};
+use crate::scenario::LoadedScenario;
 
 pub struct Breakage;
 
@@ -23,16 +23,10 @@ impl Effect for Breakage {
         "bond tensile strength, Pa"
     }
     fn applicable(&self, scenario: &LoadedScenario) -> bool {
-        filled_shapes(scenario).iter().any(|(_, s)| matches!(s, ShapeSpec::Clump { .. }))
+        filled_shapes(scenario).iter().any(|(_, s)| s.is_multi_sphere())
     }
     fn off(&self, scenario: &LoadedScenario) -> f64 {
-        filled_shapes(scenario)
-            .iter()
-            .find_map(|(_, s)| match s {
-                ShapeSpec::Clump { bonds: Some(b), .. } => Some(b.tensile_strength),
-                _ => None,
-            })
-            .unwrap_or(UNBREAKABLE)
+        filled_shapes(scenario).iter().find_map(|(_, s)| s.bonds().map(|b| b.tensile_strength)).unwrap_or(UNBREAKABLE)
     }
     fn range(&self, _scenario: &LoadedScenario) -> (f64, f64) {
         (1e4, 1e8)
@@ -43,7 +37,7 @@ impl Effect for Breakage {
     fn overrides(&self, scenario: &LoadedScenario, strength: f64) -> Vec<String> {
         filled_shapes(scenario)
             .iter()
-            .filter(|(_, s)| matches!(s, ShapeSpec::Clump { .. }))
+            .filter(|(_, s)| s.is_multi_sphere())
             .map(|(k, _)| {
                 format!(
                     "shape.{k}.bonds={{ tensile_strength = {strength}, shear_strength = {} }}",

@@ -17,12 +17,7 @@ fn level(shape: &ShapeSpec) -> usize {
 
 /// The scenario's shape (name) of each level, if it defines one.
 fn shape_of_level(scenario: &LoadedScenario, wanted: usize) -> Option<String> {
-    scenario
-        .scenario
-        .shapes
-        .iter()
-        .find(|s| level(s) == wanted && !matches!(s, ShapeSpec::Clump { bonds: Some(_), .. }))
-        .map(|s| s.name().to_string())
+    scenario.scenario.shapes.iter().find(|s| level(s) == wanted && s.bonds().is_none()).map(|s| s.name().to_string())
 }
 
 impl Effect for ParticleShape {

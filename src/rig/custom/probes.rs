@@ -84,6 +84,7 @@ pub fn raw(probe: &ProbeSpec, world: &World, cx: &Context) -> Real {
             }
         }
         ProbeKind::Time => cx.stage_time,
+        ProbeKind::BrokenBonds => world.broken_bonds() as Real,
         ProbeKind::Parameter { parameter } => cx.spec.parameters[parameter],
         ProbeKind::Porosity { region: r, top } => region::porosity(world, &regions::now(r, top, cx.probe)),
         ProbeKind::CoordinationNumber { region: r, top } => {

@@ -439,6 +439,8 @@ pub enum ProbeKind {
     Cycle { drive: String },
     /// Time since the present stage began, s.
     Time,
+    /// Bonds broken so far in the run's breakable stones.
+    BrokenBonds,
     /// A parameter's value (a curve key's column).
     Parameter { parameter: String },
     /// Porosity of the stones with their centre in a region ([`super::regions`]).
@@ -516,6 +518,7 @@ impl ProbeKind {
             | ProbeKind::Porosity { .. }
             | ProbeKind::CoordinationNumber { .. } => "",
             ProbeKind::Time => "s",
+            ProbeKind::BrokenBonds => "",
             ProbeKind::Formula { si, .. } => si.as_deref().map_or("", super::compare::interned),
             ProbeKind::PrismVolume { .. } => "m3",
         }
@@ -811,7 +814,7 @@ impl Checker<'_> {
                         .fail(format!("{key}.drive"), format!("'{drive}' is a servo, which has no load cycles"));
                 }
             }
-            ProbeKind::Time => {}
+            ProbeKind::Time | ProbeKind::BrokenBonds => {}
             ProbeKind::Formula { .. } | ProbeKind::PrismVolume { .. } => self.check_derived_probe(&key, probe)?,
             ProbeKind::EnclosedVolume { part }
             | ProbeKind::VolumetricStrain { part }
