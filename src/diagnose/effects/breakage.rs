@@ -1,6 +1,6 @@
 //! Breakage: the scenario's clumps and scanned stones become bonded
-//! (breakable) ones whose bonds fail at a tensile strength (shear strength 1.6 times it, the ratio
-//! of seed 004's strengths).
+//! (breakable) ones whose bonds fail at a tensile strength (shear strength
+//! 1.6 times it, the ratio of seed 004's strengths).
 
 use crate::diagnose::effect::{Effect, Scale, filled_shapes};
 use crate::scenario::LoadedScenario;
