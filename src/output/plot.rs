@@ -43,10 +43,10 @@ pub fn line_chart(
 /// More than three decades of positive abscissae (cycles 1 to 5e5 of a
 /// long cyclic test) are drawn on a log axis, as the labs plot them: on a
 /// linear one the first hundred cycles, where a model's run lies, are a
-/// vertical line at the origin.
-fn wants_log_x(xs: impl Iterator<Item = f64>) -> bool {
+/// vertical line at the origin. The log axis's span, or None for a linear one.
+fn log_x_span(xs: impl Iterator<Item = f64>) -> Option<Range<f64>> {
     let (low, high) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), v| (low.min(v), high.max(v)));
-    low > 0.0 && high / low > 1e3
+    (low > 0.0 && high / low > 1e3).then(|| low / 1.2..high * 1.2)
 }
 
 fn draw(
@@ -58,12 +58,12 @@ fn draw(
 ) -> anyhow::Result<()> {
     let points = || series.iter().flat_map(|(_, p)| p).filter(|p| is_finite(p));
     let y_range = axis_range(points().map(|p| p.1));
-    if wants_log_x(points().map(|p| p.0)) {
-        let (low, high) = points().fold((f64::INFINITY, 0.0f64), |(l, h), p| (l.min(p.0), h.max(p.0)));
-        let x_label = format!("{x_label} (log scale)");
-        draw_on(path, title, &x_label, y_label, series, (low / 1.2..high * 1.2).log_scale(), y_range)
-    } else {
-        draw_on(path, title, x_label, y_label, series, axis_range(points().map(|p| p.0)), y_range)
+    match log_x_span(points().map(|p| p.0)) {
+        Some(span) => {
+            let x_label = format!("{x_label} (log scale)");
+            draw_on(path, title, &x_label, y_label, series, span.log_scale(), y_range)
+        }
+        None => draw_on(path, title, x_label, y_label, series, axis_range(points().map(|p| p.0)), y_range),
     }
 }
 
@@ -181,8 +181,8 @@ mod tests {
         assert!(svg.contains("shear strain (%) (log scale)"), "no log axis label");
         let from_zero = (0..=1000).map(|n| (n as f64, 1.0)).collect();
         assert!(!chart("linear", &[("run".into(), from_zero)]).contains("log scale"));
-        assert!(!wants_log_x([1.0, 999.0].into_iter()));
-        assert!(wants_log_x([1.0, 1001.0].into_iter()));
+        assert!(log_x_span([1.0, 999.0].into_iter()).is_none());
+        assert!(log_x_span([1.0, 1001.0].into_iter()).is_some());
     }
 
     #[test]

@@ -95,11 +95,8 @@ pub fn validate(loaded: &LoadedScenario) -> InputResult<()> {
         }
         match shape {
             ShapeSpec::Sphere { radius, .. } => positive(&key("radius"), *radius, "m").or_else(|(k, m)| fail(k, m))?,
-            ShapeSpec::Clump { template, spheres, scale, bonds, .. } => {
+            ShapeSpec::Clump { template, spheres, scale, .. } => {
                 positive(&key("scale"), *scale, "").or_else(|(k, m)| fail(k, m))?;
-                if let Some(b) = bonds {
-                    check_bonds(&key, b).or_else(|(k, m)| fail(k, m))?;
-                }
                 match (template, spheres) {
                     (Some(_), None) => {}
                     (None, Some(list)) => {
@@ -129,15 +126,15 @@ pub fn validate(loaded: &LoadedScenario) -> InputResult<()> {
                     }
                 }
             }
-            ShapeSpec::Scanned { spheres, scale, bonds, .. } => {
+            ShapeSpec::Scanned { spheres, scale, .. } => {
                 if *spheres == 0 {
                     return fail(key("spheres"), "is 0; allowed: at least 1 (15 is typical)".into());
                 }
                 positive(&key("scale"), *scale, "").or_else(|(k, m)| fail(k, m))?;
-                if let Some(b) = bonds {
-                    check_bonds(&key, b).or_else(|(k, m)| fail(k, m))?;
-                }
             }
+        }
+        if let Some(b) = shape.bonds() {
+            check_bonds(&key, b).or_else(|(k, m)| fail(k, m))?;
         }
     }
 
