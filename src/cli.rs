@@ -138,11 +138,14 @@ fn apply(request: &DiagnoseRequest, d: &crate::diagnose::Diagnosis) -> anyhow::R
         scenario::apply_override(&mut table, assignment)?;
     }
     let path = request.apply_to.clone().unwrap_or_else(|| request.scenario.with_extension("diagnosed.toml"));
+    // The verdict goes with the file: an applied effect the data do not
+    // identify is a choice, not a measurement.
     let header = format!(
-        "# {} with the effects `ballast diagnose` found supported against {}:\n# {}\n\n",
+        "# {} with the effects `ballast diagnose` found supported against {}:\n# {}\n# verdict: {}\n\n",
         request.scenario.display(),
         request.measured.display(),
-        d.applied.iter().map(|a| format!("{} = {}", a.name, a.strength)).collect::<Vec<_>>().join(", ")
+        d.applied.iter().map(|a| format!("{} = {}", a.name, a.strength)).collect::<Vec<_>>().join(", "),
+        d.verdict.replace('\n', " ")
     );
     std::fs::write(&path, header + &toml::to_string(&table)?).with_context(|| format!("writing {}", path.display()))?;
     Ok(path)

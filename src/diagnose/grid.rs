@@ -74,6 +74,11 @@ impl Axis {
         (self.to(strength) - self.origin()) / self.span()
     }
 
+    /// The share of the range the strengths from `lo` to `hi` cover.
+    pub fn share_of_range(&self, lo: f64, hi: f64) -> f64 {
+        (self.fraction(hi) - self.fraction(lo)).abs()
+    }
+
     /// The strength a signed fraction of the range away from "off".
     pub fn at_fraction(&self, fraction: f64) -> f64 {
         self.from(self.origin() + fraction * self.span())
@@ -135,6 +140,11 @@ mod tests {
         assert_eq!(friction.grid().len(), 10);
         assert!((friction.fraction(0.5) + 0.25).abs() < 1e-12);
         assert!((friction.at_fraction(0.25) - 0.9).abs() < 1e-12);
+        // The share of the range an interval covers, on the axis's own scale.
+        assert!((friction.share_of_range(0.5, 0.9) - 0.5).abs() < 1e-12);
+        let stiffness = Axis { scale: Scale::Log, lo: 0.33, hi: 3.0, off: 1.0 };
+        assert!((stiffness.share_of_range(0.33, 3.0) - 1.0).abs() < 1e-12);
+        assert!((stiffness.share_of_range(1.0, 3.0) - 3f64.ln() / (3.0f64 / 0.33).ln()).abs() < 1e-12);
         // An unbreakable bond lies beyond the range: the grid starts at its top.
         let bonds = Axis { scale: Scale::Log, lo: 1e4, hi: 1e8, off: 1e12 };
         let g = bonds.grid();

@@ -143,6 +143,9 @@ pub struct Applied {
     pub strength: Real,
     pub unit: String,
     pub interval: (Real, Real),
+    /// The share of its plausible range the interval covers: near 1, the
+    /// data say that it acts, not how strongly.
+    pub interval_share: Real,
     pub overrides: Vec<String>,
     /// Specimens its strength was run on to measure how its size varies
     /// between specimens (besides the baseline's).
@@ -327,8 +330,12 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         let ambiguous_with = (winner.is_none() && ranking.first().is_some_and(|r| r.supported))
             .then(|| ranking.get(1).map(|r| r.name.clone()))
             .flatten();
-        if round == 0 && winner.is_none() {
-            let leaning = family_p < calibration::LEAN_P || ambiguous_with.is_some();
+        let unidentified = winner.as_ref().is_some_and(|w| {
+            let k = a.features.effects.iter().position(|e| e.name == w.name).expect("the winner was fitted");
+            a.features.effects[k].axis.share_of_range(w.interval.0, w.interval.1) >= verdict::UNIDENTIFIED_SHARE
+        });
+        if round == 0 && (winner.is_none() || unidentified) {
+            let leaning = family_p < calibration::LEAN_P || ambiguous_with.is_some() || unidentified;
             remedies = settle(&power_of(&a, &layout, &noise, &lab), &a, &ranking, &limits, leaning);
         }
         rounds.push(Round {
@@ -359,6 +366,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             strength: win.best,
             unit: win.unit.clone(),
             interval: win.interval,
+            interval_share: a.features.effects[k].axis.share_of_range(win.interval.0, win.interval.1),
             overrides: overrides.clone(),
             confirmed_on: confirmation.specimens,
         });
@@ -414,6 +422,20 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             _ => None,
         }
     });
+    let unidentified: Vec<String> = applied
+        .iter()
+        .filter(|a| a.interval_share >= verdict::UNIDENTIFIED_SHARE)
+        .map(|a| {
+            format!(
+                "{} (consistent with {:.4} to {:.4} {}: {:.0} % of its plausible range)",
+                a.name,
+                a.interval.0,
+                a.interval.1,
+                a.unit,
+                100.0 * a.interval_share
+            )
+        })
+        .collect();
     let settle_words = remedy_sentence(&remedies);
     let (kind, verdict) = verdict::conclude(&verdict::Evidence {
         applied: &applied_words,
@@ -423,7 +445,9 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         nrmse: (nrmse.0, if nrmse.1.is_nan() { nrmse.0 } else { nrmse.1 }),
         lean,
         contested,
+        unidentified: (!unidentified.is_empty()).then(|| unidentified.join(", ")),
         limits: &limits,
+        null_specimens: rounds.first().map_or(0, |r| r.calibration.null_specimens),
         settle: settle_words,
     });
     let (made, reused) = evaluator.run_counts();
@@ -780,6 +804,7 @@ fn refit(
         if improved {
             applied[k].strength = best;
             applied[k].interval = (lo.min(hi), lo.max(hi));
+            applied[k].interval_share = e.axis.share_of_range(lo, hi);
             applied[k].overrides = effect.overrides(&model, best);
         }
         out.push(EffectResult {

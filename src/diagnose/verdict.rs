@@ -5,6 +5,10 @@
 //!   falls within the floor and the main curve fits no worse (NRMSE against
 //!   the measured curve) than without it: a verdict does not contradict the
 //!   curves on the page;
+//! - an applied effect whose interval covers (nearly) its whole plausible
+//!   range is not identified: the data say that something like it acts, not
+//!   how strongly, and the verdict is "cannot tell", with what would settle
+//!   it;
 //! - where nothing is supported but the data lie beyond the floor, the data
 //!   carry something the registry lacks ("unexplained"); but where an
 //!   effect is supported and not the first ranked (or the first is too
@@ -30,6 +34,17 @@ pub const WEAK_LIMIT: Real = 0.5;
 /// on another channel (cohesion on the dilation) leaves the main curve's
 /// fit to its third digit, which is not a worse fit.
 pub const NRMSE_TOLERANCE: Real = 0.05;
+
+/// An applied effect whose interval covers at least this share of its
+/// plausible range is not identified (stop 26's triaxial calibration: stiffness
+/// supported at 0.33, consistent with the whole range 0.33-3, on a cell whose
+/// specimens scatter +-40 %, was called "explained").
+pub const UNIDENTIFIED_SHARE: Real = 0.95;
+
+/// Null specimens below which the thresholds and the floor are guesses: a
+/// scaled chi-square fitted to fewer values than this says little about
+/// its own tail (stop 26's triaxial calibration rested on 4).
+pub const MIN_NULL_SPECIMENS: usize = 10;
 
 /// The kind of conclusion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -62,13 +77,33 @@ pub struct Evidence<'a> {
     /// Where round 1 found no winner although effects are supported (below
     /// the first ranked, or too close to the second): those effects in words.
     pub contested: Option<String>,
+    /// Applied effects whose interval covers `UNIDENTIFIED_SHARE` of their
+    /// plausible range or more, in words.
+    pub unidentified: Option<String>,
     pub limits: &'a [EffectPower],
+    /// The independent null specimens the thresholds and floor rest on.
+    pub null_specimens: usize,
     /// What would settle a "cannot tell", in words.
     pub settle: Option<String>,
 }
 
-/// The conclusion, kind and words.
+/// The conclusion, kind and words, with a caution where the calibration
+/// rests on too few null specimens to hold its stated rates.
 pub fn conclude(e: &Evidence) -> (Kind, String) {
+    let (kind, words) = judge(e);
+    if kind == Kind::Uncalibrated || e.null_specimens >= MIN_NULL_SPECIMENS {
+        return (kind, words);
+    }
+    let caution = format!(
+        "caution: the thresholds and the floor rest on {} null specimens, too few to hold the stated \
+         false-positive rate; run with more specimens (--noise-seeds) for {} or more",
+        e.null_specimens, MIN_NULL_SPECIMENS
+    );
+    (kind, format!("{words}; {caution}"))
+}
+
+/// The conclusion by the rules in the module's header.
+fn judge(e: &Evidence) -> (Kind, String) {
     // An infinite floor would make every misfit "within" it: no verdict.
     if !e.floor.is_finite() {
         return (
@@ -82,6 +117,7 @@ pub fn conclude(e: &Evidence) -> (Kind, String) {
     }
     let names = e.applied.join(", ");
     let within = e.final_misfit <= e.floor;
+    let settle = e.settle.as_ref().map_or(String::new(), |s| format!("; {s}"));
     if !e.applied.is_empty() {
         let (before, after) = e.nrmse;
         if after > before * (1.0 + NRMSE_TOLERANCE) {
@@ -91,6 +127,16 @@ pub fn conclude(e: &Evidence) -> (Kind, String) {
                     "not explained: {names} lowers the misfit from {:.3} to {:.3} but makes the main curve fit worse \
                      (NRMSE {before:.3} -> {after:.3}); the effect fits the features, not the curve: something else is missing",
                     e.baseline_misfit, e.final_misfit
+                ),
+            );
+        }
+        if let Some(unidentified) = &e.unidentified {
+            return (
+                Kind::CannotTell,
+                format!(
+                    "cannot tell: {names} is supported and lowers the misfit from {:.3} to {:.3} (floor {:.3}), but its \
+                     strength is not identified: {unidentified}; the data say that it acts, not how strongly{settle}",
+                    e.baseline_misfit, e.final_misfit, e.floor
                 ),
             );
         }
@@ -112,7 +158,6 @@ pub fn conclude(e: &Evidence) -> (Kind, String) {
             )
         };
     }
-    let settle = e.settle.as_ref().map_or(String::new(), |s| format!("; {s}"));
     if let (true, Some(contested)) = (e.baseline_misfit > e.floor, &e.contested) {
         return (
             Kind::CannotTell,
@@ -202,7 +247,9 @@ mod tests {
             nrmse: (0.30, 0.20),
             lean: None,
             contested: None,
+            unidentified: None,
             limits,
+            null_specimens: 24,
             settle: None,
         }
     }
@@ -256,6 +303,41 @@ mod tests {
         let mut beyond = evidence(&[], &strong);
         beyond.baseline_misfit = 3.0;
         assert_eq!(conclude(&beyond).0, Kind::Unexplained);
+    }
+
+    /// An applied effect consistent with its whole range is no explanation
+    /// however far the misfit fell: the verdict names its interval and what
+    /// would settle it; a curve it makes worse is still "not explained".
+    #[test]
+    fn an_effect_whose_strength_is_not_identified_is_cannot_tell() {
+        let applied = ["contact_stiffness = 0.33 x E".to_string()];
+        let l = limits(None);
+        let mut e = evidence(&applied, &l);
+        e.unidentified =
+            Some("contact_stiffness (consistent with 0.33 to 3.0 x E: 100 % of its plausible range)".into());
+        e.settle = Some("what would settle it: 3 lab repeats".into());
+        let (kind, words) = conclude(&e);
+        assert_eq!(kind, Kind::CannotTell, "{words}");
+        assert!(
+            words.contains("not identified") && words.contains("0.33 to 3.0") && words.contains("3 lab repeats"),
+            "{words}"
+        );
+        e.nrmse = (0.322, 0.380);
+        assert_eq!(conclude(&e).0, Kind::NotExplained);
+    }
+
+    /// A calibration on a handful of null specimens keeps its kind but says
+    /// that its rates are not held, and how many specimens would hold them.
+    #[test]
+    fn few_null_specimens_are_named_in_the_verdict() {
+        let applied = ["rolling_resistance = 0.3 mu_r".to_string()];
+        let l = limits(Some(0.2));
+        let mut e = evidence(&applied, &l);
+        assert!(!conclude(&e).1.contains("caution"));
+        e.null_specimens = 4;
+        let (kind, words) = conclude(&e);
+        assert_eq!(kind, Kind::Explained);
+        assert!(words.contains("rest on 4 null specimens") && words.contains("for 10 or more"), "{words}");
     }
 
     /// Data beyond the floor with an effect supported but ranked below an
