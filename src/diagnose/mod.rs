@@ -334,8 +334,14 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             let k = a.features.effects.iter().position(|e| e.name == w.name).expect("the winner was fitted");
             a.features.effects[k].axis.share_of_range(w.interval.0, w.interval.1) >= verdict::UNIDENTIFIED_SHARE
         });
+        // Beyond the floor with the first-ranked effect unsupported but
+        // accounting for the data at its best: the remedies are for it.
+        let unsupported_accounts = winner.is_none()
+            && a.case.baseline_chi2 / layout.names().len() as Real > floor
+            && ranking.first().is_some_and(|r| !r.supported && r.error <= floor);
         if round == 0 && (winner.is_none() || unidentified) {
-            let leaning = family_p < calibration::LEAN_P || ambiguous_with.is_some() || unidentified;
+            let leaning =
+                family_p < calibration::LEAN_P || ambiguous_with.is_some() || unidentified || unsupported_accounts;
             remedies = settle(&power_of(&a, &layout, &noise, &lab), &a, &ranking, &limits, leaning);
         }
         rounds.push(Round {
@@ -400,28 +406,10 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             None => (r.family_p < calibration::LEAN_P).then_some(words),
         }
     });
-    // Supported effects that would account for the data (their misfit at
-    // their best strength within the floor) but are not the winner: the
-    // registry may hold the cause. One that leaves the data beyond the floor
-    // accounts for part of a misfit it does not explain (an oscillation no
-    // effect makes), and the verdict stays "unexplained".
-    let contested = rounds.first().filter(|r| r.winner.is_none()).and_then(|r| {
-        let first = r.ranking.first()?;
-        let accounts = |e: &&EffectResult| e.supported && e.error <= floor;
-        let supported: Vec<&str> = r.ranking.iter().filter(accounts).map(|e| e.name.as_str()).collect();
-        match (accounts(&first), &r.ambiguous_with) {
-            (true, Some(second)) => {
-                Some(format!("{} is supported but explains them hardly better than {second}", first.name))
-            }
-            (false, _) if !supported.is_empty() => Some(format!(
-                "{} {} supported and within the floor at best but ranked below {}",
-                supported.join(", "),
-                if supported.len() == 1 { "is" } else { "are" },
-                first.name
-            )),
-            _ => None,
-        }
-    });
+    let contested = rounds
+        .first()
+        .filter(|r| r.winner.is_none())
+        .and_then(|r| contested(&r.ranking, r.ambiguous_with.as_deref(), r.family_p, floor));
     let unidentified: Vec<String> = applied
         .iter()
         .filter(|a| a.interval_share >= verdict::UNIDENTIFIED_SHARE)
@@ -833,6 +821,41 @@ fn refit(
     Ok(out)
 }
 
+/// Effects that would account for the data (their misfit at their best
+/// strength within the floor) in a round without a winner, and why the data
+/// cannot decide, in words: the registry may hold the cause. Supported ones
+/// below the first (or the first too close to the second) cannot be told
+/// apart; an unsupported first that accounts for the data is below what the
+/// rig can tell from chance (stop 23's benchmark: 3 of 4 hidden effects
+/// below the limit called "unexplained" were ranked first). One that leaves
+/// the data beyond the floor accounts for part of a misfit it does not
+/// explain (an oscillation no effect makes): None, and the verdict stays
+/// "unexplained".
+fn contested(ranking: &[EffectResult], ambiguous_with: Option<&str>, family_p: Real, floor: Real) -> Option<String> {
+    let first = ranking.first()?;
+    let accounts = |e: &&EffectResult| e.supported && e.error <= floor;
+    let supported: Vec<&str> = ranking.iter().filter(accounts).map(|e| e.name.as_str()).collect();
+    let undecided =
+        "but no one effect is both ranked first and supported: the data cannot tell which of them is missing";
+    match (accounts(&first), ambiguous_with) {
+        (true, Some(second)) => {
+            Some(format!("{} is supported but explains them hardly better than {second}, {undecided}", first.name))
+        }
+        (false, _) if !supported.is_empty() => Some(format!(
+            "{} {} supported and within the floor at best but ranked below {}, {undecided}",
+            supported.join(", "),
+            if supported.len() == 1 { "is" } else { "are" },
+            first.name
+        )),
+        _ if !first.supported && first.error <= floor => Some(format!(
+            "{} at {:.4} {} (consistent with {:.4} to {:.4}) would bring the misfit within the floor ({:.3}), but is \
+             not supported beyond chance (p = {family_p:.2} family-wise): the data cannot tell whether it is missing",
+            first.name, first.best, first.unit, first.interval.0, first.interval.1, first.error
+        )),
+        _ => None,
+    }
+}
+
 /// For a round without a winner: the remedies for the effect in question:
 /// the first-ranked where the data lean to it or it cannot be told from the
 /// second (brought to detect the strength it was fitted at), else the effect
@@ -937,6 +960,52 @@ pub fn describe(comparison: &Comparison) -> String {
 mod tests {
     use super::*;
     use power::Remedy;
+
+    fn result(name: &str, error: Real, supported: bool) -> EffectResult {
+        EffectResult {
+            name: name.into(),
+            signature: String::new(),
+            unit: "mu".into(),
+            off: 0.0,
+            best: 0.2,
+            interval: (0.1, 0.3),
+            error,
+            reduction: 0.0,
+            deviance: 0.0,
+            support: 0.0,
+            threshold: 1.0,
+            p_value: 0.5,
+            supported,
+            verdict: String::new(),
+            trials_on: TrialSpecimen::Baseline,
+            family: Family::Corrected { drift: 0.0 },
+            spread: 0.0,
+            trials: Vec::new(),
+            failures: Vec::new(),
+        }
+    }
+
+    /// Beyond the floor without a winner: an effect that would account for
+    /// the data leaves the verdict "cannot tell", naming it, whether it is
+    /// supported below the first or is the first unsupported; none that
+    /// accounts for them leaves it "unexplained" (None).
+    #[test]
+    fn effects_that_would_account_for_the_data_are_named() {
+        let floor = 2.0;
+        let unsupported_first = [result("cohesion", 1.5, false), result("rolling_resistance", 3.0, false)];
+        let words = contested(&unsupported_first, None, 0.3, floor).unwrap();
+        assert!(words.starts_with("cohesion at 0.2000 mu") && words.contains("not supported beyond chance"), "{words}");
+        let below_first = [result("cohesion", 2.5, false), result("rolling_resistance", 1.8, true)];
+        let words = contested(&below_first, None, 0.3, floor).unwrap();
+        assert!(
+            words.starts_with("rolling_resistance is supported") && words.contains("ranked below cohesion"),
+            "{words}"
+        );
+        let close = [result("cohesion", 1.5, true), result("rolling_resistance", 1.6, false)];
+        assert!(contested(&close, Some("rolling_resistance"), 0.01, floor).unwrap().contains("hardly better"));
+        let none_accounts = [result("cohesion", 2.5, false), result("rolling_resistance", 3.0, true)];
+        assert_eq!(contested(&none_accounts, None, 0.3, floor), None);
+    }
 
     fn tried(remedy: Remedy, fraction: Option<Real>, settles: bool) -> RemedyLimit {
         RemedyLimit { remedy, words: remedy.words(), fraction, settles }

@@ -11,9 +11,11 @@
 //!   it;
 //! - where nothing is supported but the data lie beyond the floor, the data
 //!   carry something the registry lacks ("unexplained"); but where an
-//!   effect is supported and not the first ranked (or the first is too
-//!   close to the second to tell), the registry may well hold the cause and
-//!   the data cannot say which: "cannot tell", naming them;
+//!   effect would bring them within the floor and is supported but not the
+//!   first ranked (or the first is too close to the second to tell), or is
+//!   the first ranked but not supported, the registry may well hold the
+//!   cause and the data cannot say which, or whether: "cannot tell", naming
+//!   them;
 //! - where nothing is supported and the data lean to an effect (its support
 //!   above what most correct models reach), or the rig cannot detect an
 //!   effect within half its plausible range, the verdict is "cannot tell",
@@ -74,8 +76,10 @@ pub struct Evidence<'a> {
     /// Round 1's first-ranked effect where the data lean to it: its name,
     /// strength and interval in words.
     pub lean: Option<String>,
-    /// Where round 1 found no winner although effects are supported (below
-    /// the first ranked, or too close to the second): those effects in words.
+    /// Where round 1 found no winner although effects would account for
+    /// the data (supported below the first ranked, or too close to the
+    /// second; or the first, unsupported): those effects and why the data
+    /// cannot decide, in words.
     pub contested: Option<String>,
     /// Applied effects whose interval covers `UNIDENTIFIED_SHARE` of their
     /// plausible range or more, in words.
@@ -162,8 +166,7 @@ fn judge(e: &Evidence) -> (Kind, String) {
         return (
             Kind::CannotTell,
             format!(
-                "cannot tell: the misfit {:.3} is above the floor {:.3}, and {contested}, but no one effect is \
-                 both ranked first and supported: the data cannot tell which of them is missing{settle}",
+                "cannot tell: the misfit {:.3} is above the floor {:.3}, and {contested}{settle}",
                 e.baseline_misfit, e.floor
             ),
         );
