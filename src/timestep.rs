@@ -133,21 +133,46 @@ impl TimeStepReport {
     }
 }
 
-/// A fifth of the critical step of the world's stiffest bond (infinite
-/// without bonds), s: a bond between spheres of radius r (the smaller) has
-/// the undamped critical step 2 sqrt(m*/K), K = k_n A.
+/// A fifth of the critical step of the world's bonds (infinite without
+/// bonds), s. The critical step is 2 / omega_max, omega_max^2 bounded per
+/// ball by Gershgorin's theorem over the mass-scaled stiffness of all its
+/// bonds: translation sum_j K_ij (1/m_i + 1/sqrt(m_i m_j)), K = max(k_n,
+/// k_s) A; rotation likewise with the bending and twisting stiffnesses and
+/// the shear spring's lever, over the ball's inertia. A single bond's
+/// 2 sqrt(m*/K), the bound this replaced, let the ten overlapping spheres
+/// of a bonded scanned stone (up to nine bonds a ball) blow up at 0.5 of it
+/// (stop 27, rapid at 3e-6 s where it advised 7.5e-6 s).
 pub fn bond_limit(world: &World) -> Real {
     let s = &world.stones;
-    let mut limit = Real::INFINITY;
+    let balls = s.ball_radius.len();
+    let (mut translation, mut rotation) = (vec![0.0; balls], vec![0.0; balls]);
     for bond in &world.bonds {
-        let params = &world.bond_families[bond.params as usize].params;
-        let r = bond.balls.iter().map(|&b| s.ball_radius[b as usize]).fold(Real::INFINITY, Real::min);
-        let body = s.ball_body[bond.balls[0] as usize] as usize;
-        let density = s.mass[body] / world.templates[s.shape[body] as usize].volume;
-        let area = PI * (params.radius_ratio * r).powi(2);
-        let stiffness = params.modulus / (2.0 * r) * area;
-        let m_eff = 0.5 * 4.0 / 3.0 * PI * r.powi(3) * density;
-        limit = limit.min(0.2 * 2.0 * (m_eff / stiffness).sqrt());
+        let p = &world.bond_families[bond.params as usize].params;
+        let [i, j] = bond.balls.map(|b| b as usize);
+        let (ri, rj) = (s.ball_radius[i], s.ball_radius[j]);
+        let (mi, mj) = (s.ball_body_mass[i], s.ball_body_mass[j]);
+        let (ji, jj) = (0.4 * mi * ri * ri, 0.4 * mj * rj * rj);
+        let radius = p.radius_ratio * ri.min(rj);
+        let area = PI * radius * radius;
+        let inertia = 0.25 * PI * radius.powi(4);
+        let kn = p.modulus / (ri + rj);
+        let ks = kn / p.stiffness_ratio;
+        let k = kn.max(ks) * area;
+        translation[i] += k * (1.0 / mi + 1.0 / (mi * mj).sqrt());
+        translation[j] += k * (1.0 / mj + 1.0 / (mi * mj).sqrt());
+        // Bending (k_n I) and twisting (k_s 2I) couple the two rotations;
+        // the shear spring at the bond's point turns each ball about its
+        // centre with lever l and couples it to both translations.
+        let turning = (kn * inertia).max(2.0 * ks * inertia);
+        let (li, lj) = (bond.rest_length * ri / (ri + rj), bond.rest_length * rj / (ri + rj));
+        let shear = ks * area;
+        rotation[i] += (turning + shear * li * li) / ji
+            + turning / (ji * jj).sqrt()
+            + shear * li * (1.0 / (ji * mi).sqrt() + 1.0 / (ji * mj).sqrt());
+        rotation[j] += (turning + shear * lj * lj) / jj
+            + turning / (ji * jj).sqrt()
+            + shear * lj * (1.0 / (jj * mj).sqrt() + 1.0 / (jj * mi).sqrt());
     }
-    limit
+    let omega2 = translation.iter().chain(&rotation).copied().fold(0.0, Real::max);
+    if omega2 > 0.0 { 0.2 * 2.0 / omega2.sqrt() } else { Real::INFINITY }
 }

@@ -250,3 +250,51 @@ fn scanned_stones_with_bonds_are_breakable() {
     let error = bonded(", radius_ratio = 2.0").unwrap_err().to_string();
     assert!(error.contains("shape[0].bonds.radius_ratio") && error.contains("is 2"), "{error}");
 }
+
+/// Six spheres overlapping along a line (spacing 0.4 R: each is bonded to
+/// all five others, as the ten fitted spheres of a scanned stone are to up
+/// to nine),
+/// perturbed and left undamped for 20,000 steps at dt = 0.9 x the single
+/// bond's critical step 2 sqrt(m*/K), the bound `bond_limit` used before
+/// stop 27: the cluster blows up. At half the critical step that
+/// `bond_limit` now states (2.5 x the limit, where the warning starts) it
+/// stays bounded: no blow-up, and no ball moves from its place by more than
+/// 0.1 R (the perturbation is 1e-4 R; a growing mode passes 0.1 R within a
+/// few hundred steps).
+#[test]
+fn the_bond_step_limit_holds_a_cluster_of_overlapping_spheres() {
+    let cluster = |dt: Real| {
+        let spec = InteractionSpec::new(0.5, 0.5);
+        let mut w = world(vec![material("rock", 1e9, 0.25, RHO), rigid()], &spec, Vec3::ZERO, dt);
+        let spheres: Vec<Sphere> =
+            (0..6).map(|k| Sphere { centre: Vec3::new(0.4 * R * k as Real, 0.0, 0.0), radius: R }).collect();
+        let t = ShapeTemplate::clump("line", &spheres, &ClumpOptions::default()).unwrap();
+        let shape = w.add_template(t);
+        w.add_bonded_clump(shape, 0, Placement::at_rest(Vec3::ZERO, Quat::IDENTITY), params(1e12, 0.0));
+        for (k, p) in w.stones.position.iter_mut().enumerate() {
+            let s = if k % 2 == 0 { 1.0 } else { -1.0 };
+            *p += Vec3::new(s, 0.5 * s, -0.3 * s) * 1e-4 * R;
+        }
+        w.invalidate();
+        w
+    };
+    let probe = cluster(1.0);
+    assert_eq!(probe.bonds.len(), 15, "every pair is bonded: the farthest, 2 R apart, touch");
+    let start = probe.stones.position.clone();
+    let m = probe.stones.mass[0];
+    let single_bond_critical = 2.0 * (0.5 * m / (1e9 / (2.0 * R) * PI * R * R)).sqrt();
+    let limit = ballast::timestep::bond_limit(&probe);
+    println!(
+        "single bond's critical step {single_bond_critical:.3e} s; bond_limit {limit:.3e} s (critical {:.3e} s)",
+        5.0 * limit
+    );
+    let moved = |dt: Real| -> Option<Real> {
+        let mut w = cluster(dt);
+        w.run(20_000).ok()?;
+        Some(w.stones.position.iter().zip(&start).map(|(a, b)| a.distance(*b)).fold(0.0, Real::max))
+    };
+    let old = moved(0.9 * single_bond_critical);
+    assert!(old.is_none_or(|d| d > 0.1 * R), "at 0.9 x the single bond's step it must blow up: moved {old:?}");
+    let now = moved(2.5 * limit).expect("no blow-up at half the stated critical step");
+    assert!(now < 0.1 * R, "bounded at half the stated critical step: moved {now:.3e} m");
+}

@@ -203,6 +203,9 @@ pub struct Diagnosis {
     pub limits_with_remedies: Vec<power::RemedyLimits>,
     /// For a "cannot tell": the remedies tried for the effect in question.
     pub remedies: Vec<RemedyLimit>,
+    /// Effects none of whose trials ran: left out of the ranking, the
+    /// calibration and the limits, as nothing is known of them.
+    pub untried: Vec<Untried>,
     pub baseline_error: Real,
     pub final_error: Real,
     /// The floor a correct model's misfit stays below.
@@ -220,6 +223,39 @@ pub struct Diagnosis {
     pub best: Option<Evaluation>,
     #[serde(skip)]
     pub baseline_evaluation: Option<Evaluation>,
+}
+
+/// An effect that could not be tried, and why (its first trial's failure).
+#[derive(Debug, Clone, Serialize)]
+pub struct Untried {
+    pub name: String,
+    pub why: String,
+}
+
+/// Takes the effects none of whose trials ran out of `features` and
+/// `candidates` (stop 27: breakage on scanned stones blew up in every
+/// trial at the cell's step, and was ranked "not supported" from its "off"
+/// alone, and called beyond the rig's sight).
+fn drop_untried<'a>(
+    features: &mut ModelFeatures,
+    candidates: Vec<&'a dyn Effect>,
+) -> (Vec<&'a dyn Effect>, Vec<Untried>) {
+    let mut untried = Vec::new();
+    let mut kept = Vec::new();
+    let effects = std::mem::take(&mut features.effects);
+    for (e, candidate) in effects.into_iter().zip(candidates) {
+        // The "off" node is the baseline's own: a trial must add one.
+        if e.nodes.len() < 2 {
+            let why = e.failures.first().map_or("no trial ran".to_string(), |f| {
+                format!("every trial failed; the first: {}", f.lines().next().unwrap_or_default())
+            });
+            untried.push(Untried { name: e.name, why });
+        } else {
+            features.effects.push(e);
+            kept.push(candidate);
+        }
+    }
+    (kept, untried)
 }
 
 /// A round's statistics on the real lab, with its calibration.
@@ -247,7 +283,12 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
     let runs = run_round(&evaluator, &model, baseline.clone(), Vec::new(), options.noise_seeds, &candidates, true)?;
     let others = runs.others.clone();
     let specimens: Vec<&Evaluation> = std::iter::once(&baseline).chain(&others).collect();
-    let features = ModelFeatures::new(&layout, &runs, &specimens)?;
+    let mut features = ModelFeatures::new(&layout, &runs, &specimens)?;
+    let (candidates, untried) = drop_untried(&mut features, candidates);
+    if candidates.is_empty() {
+        let why: Vec<String> = untried.iter().map(|u| format!("{}: {}", u.name, u.why)).collect();
+        anyhow::bail!("no effect could be tried on {}: {}", evaluator.scenario_path.display(), why.join("; "));
+    }
     let mean = mean_sampled(&features.samples);
     let noise = MeasurementNoise::estimate(&layout, &mean);
     let lab = LabVariance {
@@ -306,6 +347,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
                     .iter()
                     .map(|e| e.as_ref())
                     .filter(|e| !applied.iter().any(|a| a.name == e.name()) && e.applicable(&model))
+                    .filter(|e| !untried.iter().any(|u| u.name == e.name()))
                     .collect();
                 if candidates.is_empty() {
                     break;
@@ -435,6 +477,8 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         contested,
         unidentified: (!unidentified.is_empty()).then(|| unidentified.join(", ")),
         limits: &limits,
+        untried: (!untried.is_empty())
+            .then(|| untried.iter().map(|u| format!("{} ({})", u.name, u.why)).collect::<Vec<_>>().join("; ")),
         null_specimens: rounds.first().map_or(0, |r| r.calibration.null_specimens),
         settle: settle_words,
     });
@@ -448,6 +492,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         applied,
         limits,
         limits_with_remedies,
+        untried,
         remedies,
         baseline_error,
         final_error,

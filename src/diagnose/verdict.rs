@@ -85,25 +85,30 @@ pub struct Evidence<'a> {
     /// plausible range or more, in words.
     pub unidentified: Option<String>,
     pub limits: &'a [EffectPower],
+    /// Effects none of whose trials ran, with why, in words.
+    pub untried: Option<String>,
     /// The independent null specimens the thresholds and floor rest on.
     pub null_specimens: usize,
     /// What would settle a "cannot tell", in words.
     pub settle: Option<String>,
 }
 
-/// The conclusion, kind and words, with a caution where the calibration
-/// rests on too few null specimens to hold its stated rates.
+/// The conclusion, kind and words, naming the effects that could not be
+/// tried, with a caution where the calibration rests on too few null
+/// specimens to hold its stated rates.
 pub fn conclude(e: &Evidence) -> (Kind, String) {
-    let (kind, words) = judge(e);
-    if kind == Kind::Uncalibrated || e.null_specimens >= MIN_NULL_SPECIMENS {
-        return (kind, words);
+    let (kind, mut words) = judge(e);
+    if let Some(untried) = &e.untried {
+        words += &format!("; not tried, so nothing is said of them: {untried}");
     }
-    let caution = format!(
-        "caution: the thresholds and the floor rest on {} null specimens, too few to hold the stated \
-         false-positive rate; run with more specimens (--noise-seeds) for {} or more",
-        e.null_specimens, MIN_NULL_SPECIMENS
-    );
-    (kind, format!("{words}; {caution}"))
+    if kind != Kind::Uncalibrated && e.null_specimens < MIN_NULL_SPECIMENS {
+        words += &format!(
+            "; caution: the thresholds and the floor rest on {} null specimens, too few to hold the stated \
+             false-positive rate; run with more specimens (--noise-seeds) for {} or more",
+            e.null_specimens, MIN_NULL_SPECIMENS
+        );
+    }
+    (kind, words)
 }
 
 /// The conclusion by the rules in the module's header.
@@ -252,6 +257,7 @@ mod tests {
             contested: None,
             unidentified: None,
             limits,
+            untried: None,
             null_specimens: 24,
             settle: None,
         }
@@ -330,7 +336,8 @@ mod tests {
     }
 
     /// A calibration on a handful of null specimens keeps its kind but says
-    /// that its rates are not held, and how many specimens would hold them.
+    /// that its rates are not held, and how many specimens would hold them;
+    /// an effect that could not be tried is named with why.
     #[test]
     fn few_null_specimens_are_named_in_the_verdict() {
         let applied = ["rolling_resistance = 0.3 mu_r".to_string()];
@@ -338,9 +345,11 @@ mod tests {
         let mut e = evidence(&applied, &l);
         assert!(!conclude(&e).1.contains("caution"));
         e.null_specimens = 4;
+        e.untried = Some("breakage (every trial failed; the first: 1e4: numerical blow-up)".into());
         let (kind, words) = conclude(&e);
         assert_eq!(kind, Kind::Explained);
         assert!(words.contains("rest on 4 null specimens") && words.contains("for 10 or more"), "{words}");
+        assert!(words.contains("not tried, so nothing is said of them: breakage (every trial failed"), "{words}");
     }
 
     /// Data beyond the floor with an effect supported but ranked below an

@@ -398,7 +398,8 @@ impl World {
         };
         let balls: Vec<(u16, Real)> = s.ball_material.iter().zip(&s.ball_radius).map(|(&m, &r)| (m, r)).collect();
         let walls: Vec<u16> = self.structures.list.iter().map(|st| st.material).collect();
-        let report = timestep::analyse(&balls, &walls, &self.materials, &self.laws, speed.max(0.1));
+        let mut report = timestep::analyse(&balls, &walls, &self.materials, &self.laws, speed.max(0.1));
+        report.include_bonds(self);
         let advice = if report.warning(self.dt).is_some() {
             format!(
                 "The time step is too large for these materials: set simulation.dt <= {:.3e} s (or remove it to use the Rayleigh-based default).",
