@@ -85,6 +85,12 @@ fn membrane_consolidation_holds_sigma3_inside_the_specimen() {
 /// while the whole specimen reads 29.7: the stress is not uniform once the
 /// mould is gone (the fill, loose at 13.7 kN/m^3, compacts by 16 % of its
 /// volume as the membrane closes on it, and the outer stones carry more).
+/// Measured at stop 27 (`--set rig.parameters.cycles=1`): not time (3 s of
+/// consolidation read 25.1 as 1 s did), not the rubber's stiffness (E / 10:
+/// 23.2), not one seed (seeds 4 and 5: 22.6 and 24.9); the middle's
+/// porosity is the walls' cell's (0.51 and 0.50), so the 16 % is the
+/// membrane pressed into the boundary's voids, and the stress it carries
+/// stays in the outer stones.
 #[ignore = "the membrane cell's middle reads 17 % below sigma3 (see the header)"]
 #[test]
 fn membrane_consolidation_holds_sigma3_in_the_middle() {
