@@ -225,11 +225,13 @@ pub struct Diagnosis {
     pub baseline_evaluation: Option<Evaluation>,
 }
 
-/// An effect that could not be tried, and why (its first trial's failure).
+/// An effect that could not be tried: why, in words (its first trial's
+/// failure, long lists elided), and every trial's failure in full.
 #[derive(Debug, Clone, Serialize)]
 pub struct Untried {
     pub name: String,
     pub why: String,
+    pub failures: Vec<String>,
 }
 
 /// Takes the effects none of whose trials ran out of `features` and
@@ -247,15 +249,42 @@ fn drop_untried<'a>(
         // The "off" node is the baseline's own: a trial must add one.
         if e.nodes.len() < 2 {
             let why = e.failures.first().map_or("no trial ran".to_string(), |f| {
-                format!("every trial failed; the first: {}", f.lines().next().unwrap_or_default())
+                format!(
+                    "every trial failed; the first: {}",
+                    elide_long_parentheses(f.lines().next().unwrap_or_default())
+                )
             });
-            untried.push(Untried { name: e.name, why });
+            untried.push(Untried { name: e.name, why, failures: e.failures });
         } else {
             features.effects.push(e);
             kept.push(candidate);
         }
     }
     (kept, untried)
+}
+
+/// `text` with every parenthesis longer than a line (a trial's list of
+/// overrides) shortened to "(...)", so a verdict names a failure's cause
+/// without its settings.
+fn elide_long_parentheses(text: &str) -> String {
+    const LONGEST: usize = 80;
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(open) = rest.find('(') {
+        let close = rest[open..].char_indices().scan(0i32, |depth, (k, c)| {
+            *depth += match c {
+                '(' => 1,
+                ')' => -1,
+                _ => 0,
+            };
+            Some((k, *depth))
+        });
+        let Some(end) = close.filter(|(_, depth)| *depth == 0).map(|(k, _)| open + k).next() else { break };
+        out += &rest[..open];
+        out += if end - open > LONGEST { "(...)" } else { &rest[open..=end] };
+        rest = &rest[end + 1..];
+    }
+    out + rest
 }
 
 /// A round's statistics on the real lab, with its calibration.
@@ -1028,6 +1057,21 @@ mod tests {
             trials: Vec::new(),
             failures: Vec::new(),
         }
+    }
+
+    /// A failure's cause is named without the trial's list of overrides;
+    /// short parentheses (a time, an advice) stay.
+    #[test]
+    fn long_parentheses_are_elided() {
+        let long = format!(
+            "1e4: variant 'breakage_specimen' ({}): blow-up at step 44 (t = 1.3e-4 s)",
+            "shape.0.bonds={ a = 1 } ".repeat(6)
+        );
+        assert_eq!(
+            elide_long_parentheses(&long),
+            "1e4: variant 'breakage_specimen' (...): blow-up at step 44 (t = 1.3e-4 s)"
+        );
+        assert_eq!(elide_long_parentheses("unbalanced (open"), "unbalanced (open");
     }
 
     /// Beyond the floor without a winner: an effect that would account for
