@@ -260,7 +260,7 @@ fn scanned_stones_with_bonds_are_breakable() {
 /// `bond_limit` now states (2.5 x the limit, where the warning starts) it
 /// stays bounded: no blow-up, and no ball moves from its place by more than
 /// 0.1 R (the perturbation is 1e-4 R; a growing mode passes 0.1 R within a
-/// few hundred steps).
+/// few hundred steps). The blow-up's advice names the bond's step.
 #[test]
 fn the_bond_step_limit_holds_a_cluster_of_overlapping_spheres() {
     let cluster = |dt: Real| {
@@ -288,13 +288,16 @@ fn the_bond_step_limit_holds_a_cluster_of_overlapping_spheres() {
         "single bond's critical step {single_bond_critical:.3e} s; bond_limit {limit:.3e} s (critical {:.3e} s)",
         5.0 * limit
     );
-    let moved = |dt: Real| -> Option<Real> {
+    let moved = |dt: Real| -> Result<Real, String> {
         let mut w = cluster(dt);
-        w.run(20_000).ok()?;
-        Some(w.stones.position.iter().zip(&start).map(|(a, b)| a.distance(*b)).fold(0.0, Real::max))
+        w.run(20_000).map_err(|e| e.to_string())?;
+        Ok(w.stones.position.iter().zip(&start).map(|(a, b)| a.distance(*b)).fold(0.0, Real::max))
     };
-    let old = moved(0.9 * single_bond_critical);
-    assert!(old.is_none_or(|d| d > 0.1 * R), "at 0.9 x the single bond's step it must blow up: moved {old:?}");
+    match moved(0.9 * single_bond_critical) {
+        Ok(d) => assert!(d > 0.1 * R, "at 0.9 x the single bond's step it must blow up: moved {d:.3e} m"),
+        // The blow-up names the bond, not the contacts its fling makes.
+        Err(why) => assert!(why.contains("critical step of the stiffest bond"), "{why}"),
+    }
     let now = moved(2.5 * limit).expect("no blow-up at half the stated critical step");
     assert!(now < 0.1 * R, "bounded at half the stated critical step: moved {now:.3e} m");
 }

@@ -398,9 +398,17 @@ impl World {
         };
         let balls: Vec<(u16, Real)> = s.ball_material.iter().zip(&s.ball_radius).map(|(&m, &r)| (m, r)).collect();
         let walls: Vec<u16> = self.structures.list.iter().map(|st| st.material).collect();
-        let mut report = timestep::analyse(&balls, &walls, &self.materials, &self.laws, speed.max(0.1));
-        report.include_bonds(self);
-        let advice = if report.warning(self.dt).is_some() {
+        let report = timestep::analyse(&balls, &walls, &self.materials, &self.laws, speed.max(0.1));
+        // The bonds first: a bond that rings unstable throws its spheres
+        // apart at speeds that make every contact look under-resolved.
+        let bond_limit = timestep::bond_limit(self);
+        let advice = if self.dt > 2.5 * bond_limit {
+            format!(
+                "The time step is above half the critical step of the stiffest bond ({:.3e} s): set simulation.dt <= {:.3e} s (or remove it: the default counts the bonds).",
+                5.0 * bond_limit,
+                2.5 * bond_limit
+            )
+        } else if report.warning(self.dt).is_some() {
             format!(
                 "The time step is too large for these materials: set simulation.dt <= {:.3e} s (or remove it to use the Rayleigh-based default).",
                 report.recommended
