@@ -299,11 +299,11 @@ fn resume(loaded: &LoadedScenario, path: &Path) -> anyhow::Result<(World, Rig, S
     }
     // The step is the checkpoint's; a stiffer bond may need a shorter one.
     let limit = crate::timestep::bond_limit(&world);
-    if world.dt > 2.5 * limit {
+    if crate::timestep::exceeds_bond_step(world.dt, limit) {
         warnings.push(format!(
             "the checkpoint's time step {:.3e} s is above half the critical step of its stiffest bond ({:.3e} s): prepare a new specimen with these bonds (and simulation.dt <= {limit:.3e} s) instead",
             world.dt,
-            5.0 * limit
+            crate::timestep::bond_critical_step(limit)
         ));
     }
     Ok((world, rig, c.schedule, warnings))

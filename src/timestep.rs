@@ -121,16 +121,30 @@ impl TimeStepReport {
                 2.0 * self.damping_limit,
                 self.recommended
             ))
-        } else if dt > 2.5 * self.bond_limit {
+        } else if exceeds_bond_step(dt, self.bond_limit) {
             Some(format!(
                 "time step {dt:.3e} s is above half the critical step of the stiffest bond ({:.3e} s); recommended {:.3e} s",
-                5.0 * self.bond_limit,
+                bond_critical_step(self.bond_limit),
                 self.recommended
             ))
         } else {
             None
         }
     }
+}
+
+/// The default step's share of the bonds' critical step.
+const BOND_LIMIT_SHARE: Real = 0.2;
+
+/// The bonds' critical step, from their limit (`bond_limit`).
+pub fn bond_critical_step(limit: Real) -> Real {
+    limit / BOND_LIMIT_SHARE
+}
+
+/// Whether `dt` exceeds half the bonds' critical step, where the warnings
+/// start (`limit` from `bond_limit`).
+pub fn exceeds_bond_step(dt: Real, limit: Real) -> bool {
+    dt > 0.5 * bond_critical_step(limit)
 }
 
 /// A fifth of the critical step of the world's bonds (infinite without
@@ -174,5 +188,5 @@ pub fn bond_limit(world: &World) -> Real {
             + shear * lj * (1.0 / (jj * mj).sqrt() + 1.0 / (jj * mi).sqrt());
     }
     let omega2 = translation.iter().chain(&rotation).copied().fold(0.0, Real::max);
-    if omega2 > 0.0 { 0.2 * 2.0 / omega2.sqrt() } else { Real::INFINITY }
+    if omega2 > 0.0 { BOND_LIMIT_SHARE * 2.0 / omega2.sqrt() } else { Real::INFINITY }
 }

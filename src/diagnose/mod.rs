@@ -367,6 +367,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
     let mut applied_prediction: Option<Sampled> = None;
     let mut analysis = Some(first);
     let mut remedies = Vec::new();
+    let mut contested_words = None;
     for round in 0..options.rounds {
         let a = match analysis.take() {
             Some(a) => a,
@@ -401,18 +402,22 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         let ambiguous_with = (winner.is_none() && ranking.first().is_some_and(|r| r.supported))
             .then(|| ranking.get(1).map(|r| r.name.clone()))
             .flatten();
-        let unidentified = winner.as_ref().is_some_and(|w| {
+        let winner_share = winner.as_ref().map(|w| {
             let k = a.features.effects.iter().position(|e| e.name == w.name).expect("the winner was fitted");
-            a.features.effects[k].axis.share_of_range(w.interval.0, w.interval.1) >= verdict::UNIDENTIFIED_SHARE
+            a.features.effects[k].axis.share_of_range(w.interval.0, w.interval.1)
         });
-        // Beyond the floor with the first-ranked effect unsupported but
-        // accounting for the data at its best: the remedies are for it.
-        let unsupported_accounts = winner.is_none()
-            && a.case.baseline_chi2 / layout.names().len() as Real > floor
-            && ranking.first().is_some_and(|r| !r.supported && r.error <= floor);
+        let unidentified = winner_share.is_some_and(|share| share >= verdict::UNIDENTIFIED_SHARE);
+        if round == 0 && winner.is_none() {
+            contested_words = contested(&ranking, ambiguous_with.as_deref(), family_p, floor);
+        }
         if round == 0 && (winner.is_none() || unidentified) {
-            let leaning =
-                family_p < calibration::LEAN_P || ambiguous_with.is_some() || unidentified || unsupported_accounts;
+            // Beyond the floor, effects that would account for the data
+            // are what the remedies are for.
+            let beyond_floor = a.case.baseline_chi2 / layout.names().len() as Real > floor;
+            let leaning = family_p < calibration::LEAN_P
+                || ambiguous_with.is_some()
+                || unidentified
+                || (beyond_floor && contested_words.is_some());
             remedies = settle(&power_of(&a, &layout, &noise, &lab), &a, &ranking, &limits, leaning);
         }
         rounds.push(Round {
@@ -443,7 +448,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             strength: win.best,
             unit: win.unit.clone(),
             interval: win.interval,
-            interval_share: a.features.effects[k].axis.share_of_range(win.interval.0, win.interval.1),
+            interval_share: winner_share.expect("a winner has its share"),
             overrides: overrides.clone(),
             confirmed_on: confirmation.specimens,
         });
@@ -477,10 +482,6 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             None => (r.family_p < calibration::LEAN_P).then_some(words),
         }
     });
-    let contested = rounds
-        .first()
-        .filter(|r| r.winner.is_none())
-        .and_then(|r| contested(&r.ranking, r.ambiguous_with.as_deref(), r.family_p, floor));
     let unidentified: Vec<String> = applied
         .iter()
         .filter(|a| a.interval_share >= verdict::UNIDENTIFIED_SHARE)
@@ -503,7 +504,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         floor,
         nrmse: (nrmse.0, if nrmse.1.is_nan() { nrmse.0 } else { nrmse.1 }),
         lean,
-        contested,
+        contested: contested_words,
         unidentified: (!unidentified.is_empty()).then(|| unidentified.join(", ")),
         limits: &limits,
         untried: (!untried.is_empty())

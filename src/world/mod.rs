@@ -402,11 +402,11 @@ impl World {
         // The bonds first: a bond that rings unstable throws its spheres
         // apart at speeds that make every contact look under-resolved.
         let bond_limit = timestep::bond_limit(self);
-        let advice = if self.dt > 2.5 * bond_limit {
+        let advice = if timestep::exceeds_bond_step(self.dt, bond_limit) {
+            let critical = timestep::bond_critical_step(bond_limit);
             format!(
-                "The time step is above half the critical step of the stiffest bond ({:.3e} s): set simulation.dt <= {:.3e} s (or remove it: the default counts the bonds).",
-                5.0 * bond_limit,
-                2.5 * bond_limit
+                "The time step is above half the critical step of the stiffest bond ({critical:.3e} s): set simulation.dt <= {:.3e} s (or remove it: the default counts the bonds).",
+                0.5 * critical
             )
         } else if report.warning(self.dt).is_some() {
             format!(
