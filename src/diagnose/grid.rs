@@ -84,6 +84,28 @@ impl Axis {
         self.from(self.origin() + fraction * self.span())
     }
 
+    /// The strengths halfway, on the axis, from `best` to the nearest of
+    /// `nodes` (axis coordinates of the tried strengths) on each side,
+    /// clamped into `interval` and without `best` itself; none at whole
+    /// levels (every level is tried).
+    pub fn halfway_to_neighbours(&self, nodes: &[f64], best: f64, interval: (f64, f64)) -> Vec<f64> {
+        if self.scale == Scale::Levels {
+            return Vec::new();
+        }
+        let x = self.to(best);
+        let gap = 1e-9 * self.span();
+        let below = nodes.iter().copied().filter(|n| *n < x - gap).fold(f64::NEG_INFINITY, f64::max);
+        let above = nodes.iter().copied().filter(|n| *n > x + gap).fold(f64::INFINITY, f64::min);
+        let (lo, hi) = (self.to(interval.0).min(self.to(interval.1)), self.to(interval.0).max(self.to(interval.1)));
+        [below, above]
+            .into_iter()
+            .filter(|n| n.is_finite())
+            .map(|n| (0.5 * (n + x)).clamp(lo, hi))
+            .filter(|m| (m - x).abs() > gap)
+            .map(|m| self.from(m))
+            .collect()
+    }
+
     /// The signed fractions of the range each side reaches (one or two).
     pub fn sides(&self) -> Vec<f64> {
         let (origin, span) = (self.origin(), self.span());
@@ -152,6 +174,27 @@ mod tests {
         let shape = Axis { scale: Scale::Levels, lo: 0.0, hi: 2.0, off: 0.0 };
         assert_eq!(shape.grid(), vec![1.0, 2.0]);
         assert_eq!(profile_points(&[0.0, 1.0, 2.0], true).len(), 3);
+    }
+
+    /// The cyclic box's wall friction (stop 27): fitted at 0.024 between
+    /// tried 0 and 0.12, interval 0-0.06: halfway down is 0.012, halfway up
+    /// 0.072 clamped to the interval's 0.06; at a tried end only the inner
+    /// side remains; none at whole levels.
+    #[test]
+    fn halfway_strengths_lie_between_the_fit_and_its_tried_neighbours() {
+        let wall = Axis { scale: Scale::Linear, lo: 0.0, hi: 0.7, off: 0.4 };
+        let nodes = [0.0, 0.12, 0.22, 0.4];
+        let got = wall.halfway_to_neighbours(&nodes, 0.024, (0.0, 0.06));
+        assert_eq!(got.len(), 2, "{got:?}");
+        assert!((got[0] - 0.012).abs() < 1e-12 && (got[1] - 0.06).abs() < 1e-12, "{got:?}");
+        let end = wall.halfway_to_neighbours(&nodes, 0.0, (0.0, 0.3));
+        assert_eq!(end.len(), 1);
+        assert!((end[0] - 0.06).abs() < 1e-12, "{end:?}");
+        let stiffness = Axis { scale: Scale::Log, lo: 0.33, hi: 3.0, off: 1.0 };
+        let log = stiffness.halfway_to_neighbours(&[0.0, 3f64.ln()], 1.5, (0.33, 3.0));
+        assert!((log[0] - 1.5f64.sqrt()).abs() < 1e-12 && (log[1] - 4.5f64.sqrt()).abs() < 1e-12, "{log:?}");
+        let shape = Axis { scale: Scale::Levels, lo: 0.0, hi: 2.0, off: 0.0 };
+        assert!(shape.halfway_to_neighbours(&[0.0, 1.0, 2.0], 1.0, (0.0, 2.0)).is_empty());
     }
 
     #[test]

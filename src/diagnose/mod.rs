@@ -150,6 +150,29 @@ pub struct Applied {
     /// Specimens its strength was run on to measure how its size varies
     /// between specimens (besides the baseline's).
     pub confirmed_on: usize,
+    /// Each strength its runs were judged at: the fitted one first, then,
+    /// where that left the data beyond the floor, those halfway to its
+    /// tried neighbours.
+    pub tried: Vec<Tried>,
+}
+
+/// The winner's runs at one strength, judged.
+#[derive(Debug, Clone, Serialize)]
+pub struct Tried {
+    pub strength: Real,
+    /// With its own specimens' scatter: what the floor is compared with.
+    pub misfit: Real,
+    /// With the round's covariance: what strengths are chosen by.
+    pub common_misfit: Real,
+}
+
+/// The winner run and judged at one strength.
+struct Attempt {
+    strength: Real,
+    overrides: Vec<String>,
+    run: Evaluation,
+    confirmed_on: usize,
+    judged: Rejudged,
 }
 
 /// The specimens and noise behind the covariance.
@@ -432,25 +455,67 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         let Some(win) = winner else { break };
         let effect = registered.iter().find(|e| e.name() == win.name).expect("a registered effect").as_ref();
         let k = a.features.effects.iter().position(|e| e.name == win.name).expect("the winner was fitted");
-        let overrides = effect.overrides(&model, win.best);
         let trials_on = a.features.effects[k].specimen.clone();
         let start = match &trials_on {
             TrialSpecimen::Baseline => current.specimen.clone(),
             TrialSpecimen::Fresh => None,
             TrialSpecimen::Shared(preparation) => evaluator.evaluate("shared specimen", preparation, None)?.specimen,
         };
-        let run = evaluator.evaluate(&format!("applied_{}", win.name), &overrides, start.as_deref())?;
-        let confirmation =
-            confirm(&evaluator, effect, &model, win.best, &a.features, &trials_on, &run, &others, &layout, options)?;
-        let judged = rejudge(&a, k, &run, &layout, &lab, &lab_features, &confirmation);
+        let attempt = |strength: Real| -> anyhow::Result<Attempt> {
+            let overrides = effect.overrides(&model, strength);
+            let run = evaluator.evaluate(&format!("applied_{}", win.name), &overrides, start.as_deref())?;
+            let confirmation = confirm(
+                &evaluator,
+                effect,
+                &model,
+                strength,
+                &a.features,
+                &trials_on,
+                &run,
+                &others,
+                &layout,
+                options,
+            )?;
+            let judged = rejudge(&a, k, &run, &layout, &lab, &lab_features, &confirmation);
+            Ok(Attempt { strength, overrides, run, confirmed_on: confirmation.specimens, judged })
+        };
+        let mut chosen = attempt(win.best)?;
+        let judged_at =
+            |a: &Attempt| Tried { strength: a.strength, misfit: a.judged.misfit, common_misfit: a.judged.common };
+        let mut tried = vec![judged_at(&chosen)];
+        if chosen.judged.misfit > floor {
+            // The fitted strength came from features interpolated between
+            // tried strengths; where its own runs leave the data beyond the
+            // floor, the interpolation may have misplaced it (a response
+            // that bends between them), so the strengths halfway to them,
+            // within the interval, run too and the best is kept: by the
+            // misfit with the round's covariance, since one with each
+            // strength's own scatter favours the strength that scatters most.
+            // Measured on the cyclic box (stop 28): a lab at wall friction
+            // 0.016 fitted at 0.024 between tried 0 and 0.12 left 5.3 on its
+            // runs, above the floor 3.5; 0.012 gave 3.3. Under a variant of
+            // the smoother (not kept) 0.056 won by its own scatter (1.4),
+            // with the curve's NRMSE 0.47 against 0.13 at 0.012.
+            let xs: Vec<Real> = a.features.effects[k].nodes.iter().map(|n| n.0).collect();
+            for strength in a.features.effects[k].axis.halfway_to_neighbours(&xs, win.best, win.interval) {
+                if let Ok(next) = attempt(strength) {
+                    tried.push(judged_at(&next));
+                    if next.judged.common < chosen.judged.common {
+                        chosen = next;
+                    }
+                }
+            }
+        }
+        let Attempt { strength, overrides, run, confirmed_on, judged } = chosen;
         applied.push(Applied {
             name: win.name.clone(),
-            strength: win.best,
+            strength,
             unit: win.unit.clone(),
             interval: win.interval,
             interval_share: winner_share.expect("a winner has its share"),
             overrides: overrides.clone(),
-            confirmed_on: confirmation.specimens,
+            confirmed_on,
+            tried,
         });
         final_error = judged.misfit;
         applied_prediction = Some(judged.prediction);
@@ -735,6 +800,10 @@ fn variances(rows: &[Vec<Real>]) -> Option<Vec<Real>> {
 /// A winner judged again on its own runs.
 struct Rejudged {
     misfit: Real,
+    /// The misfit with the round's covariance, before the winner's own
+    /// scatter is added: what strengths are compared by (a strength whose
+    /// specimens scatter more would otherwise fit better for it).
+    common: Real,
     prediction: Sampled,
 }
 
@@ -761,33 +830,40 @@ fn rejudge(
     let sampled = layout.sample(&run.curves);
     if !confirmation.specimens_under.is_empty() {
         let rows = &confirmation.specimens_under;
+        let refs: Vec<&[Real]> = rows.iter().map(|r| r.as_slice()).collect();
+        let prediction = linalg::mean_of(&refs);
+        let factor = 1.0 / rows.len() as Real;
+        let common = statistic::chi2_of(&reference, &lab, factor, &prediction, lab_features) / f;
         if let Some(v) = variances(rows) {
             reference.specimen_cov = reference.specimen_cov.with_variances_at_least(&v);
         }
-        let refs: Vec<&[Real]> = rows.iter().map(|r| r.as_slice()).collect();
-        let prediction = linalg::mean_of(&refs);
-        let misfit = statistic::chi2_of(&reference, &lab, 1.0 / rows.len() as Real, &prediction, lab_features) / f;
-        return Rejudged { misfit, prediction: mean_sampled(&confirmation.samples) };
-    }
-    // The lab's shift and the baseline's each depart from the mean shift.
-    if let Some(v) = variances(&confirmation.shifts) {
-        lab.interaction = Some(Matrix::diagonal(&v.iter().map(|x| 2.0 * x).collect::<Vec<_>>()));
+        let misfit = statistic::chi2_of(&reference, &lab, factor, &prediction, lab_features) / f;
+        return Rejudged { misfit, common, prediction: mean_sampled(&confirmation.samples) };
     }
     let drift = match e.family {
         Family::Corrected { drift } => drift,
         _ => features.drift.unwrap_or(1.0),
     };
-    let misfit = sampled.as_ref().and_then(|s| layout.features(s)).map_or(Real::INFINITY, |rf| {
-        let shift = e.reference_shift.clone().unwrap_or_else(|| vec![0.0; rf.len()]);
-        let prediction: Vec<Real> = rf.iter().zip(&shift).zip(&reference.offset).map(|((x, s), o)| x + s - o).collect();
-        let factor = 1.0 / reference.n as Real + drift;
-        statistic::chi2_of(&reference, &lab, factor, &prediction, lab_features) / f
-    });
+    let chi2 = |lab: &LabVariance| {
+        sampled.as_ref().and_then(|s| layout.features(s)).map_or(Real::INFINITY, |rf| {
+            let shift = e.reference_shift.clone().unwrap_or_else(|| vec![0.0; rf.len()]);
+            let prediction: Vec<Real> =
+                rf.iter().zip(&shift).zip(&reference.offset).map(|((x, s), o)| x + s - o).collect();
+            let factor = 1.0 / reference.n as Real + drift;
+            statistic::chi2_of(&reference, lab, factor, &prediction, lab_features) / f
+        })
+    };
+    let common = chi2(&lab);
+    // The lab's shift and the baseline's each depart from the mean shift.
+    if let Some(v) = variances(&confirmation.shifts) {
+        lab.interaction = Some(Matrix::diagonal(&v.iter().map(|x| 2.0 * x).collect::<Vec<_>>()));
+    }
+    let misfit = chi2(&lab);
     let prediction = match sampled {
         Some(s) => corrected_curve(&s, &features.samples[0], &mean),
         None => mean,
     };
-    Rejudged { misfit, prediction }
+    Rejudged { misfit, common, prediction }
 }
 
 /// A run on the baseline's specimen moved to the specimens' mean:
