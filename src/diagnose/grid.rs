@@ -4,7 +4,14 @@
 //! measurements, so one set of runs serves the diagnosis, its null cases and
 //! its power (see `calibration`), and every diagnosis of the same scenario
 //! (a cached run is not run again). Between the tried strengths the features
-//! are interpolated linearly on the search axis.
+//! are interpolated linearly on the search axis. Halving the gaps whose ends
+//! differ by over 2 specimen sd (beyond the trials' own scatter) was tried
+//! at stop 28: it fixed the cyclic box's wall friction near 0, but every
+//! added trial also moves the calibration, and the limits at the ranges'
+//! ends went (push test rolling resistance -0.60 -> "none"; the cyclic box's
+//! stone friction -0.62 too, with a smoother change); the winner's strength
+//! is refined on its own runs instead (`Axis::halfway_to_neighbours`;
+//! docs/diagnosis.md, stop 28).
 
 use super::effect::Scale;
 
