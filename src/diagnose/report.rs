@@ -35,6 +35,9 @@ pub fn write_html(
     write!(html, "<h1>{}</h1>", escape(&title))?;
     if let Some(d) = diagnosis {
         write!(html, "<p class=\"verdict\">{}</p>", escape(&d.verdict))?;
+        for words in refined_strengths(d) {
+            write!(html, "<p>{}</p>", escape(&words))?;
+        }
         html.push_str(&method_paragraph(d));
         if let Some(p) = &d.predictions {
             html.push_str(&prediction_charts(rig, p)?);
@@ -87,6 +90,34 @@ pub fn write_html(
     html.push_str("</body></html>");
     std::fs::write(path, html)?;
     Ok(())
+}
+
+/// For each applied effect whose strength was refined on its own runs, how:
+/// the fitted strength's misfit, the others tried and which was kept.
+fn refined_strengths(d: &Diagnosis) -> Vec<String> {
+    d.applied
+        .iter()
+        .filter(|a| a.tried.len() > 1)
+        .map(|a| {
+            let fitted = &a.tried[0];
+            let others: Vec<String> = a.tried[1..]
+                .iter()
+                .map(|t| format!("{:.4} ({:.3}; {:.3} with the round's covariance)", t.strength, t.misfit, t.common_misfit))
+                .collect();
+            format!(
+                "{}: fitted at {:.4} {} between tried strengths, whose runs left the misfit {:.3} ({:.3} with the round's \
+                 covariance), above the floor {:.3}; also run at {}; applied at {:.4}, the best with the round's covariance.",
+                a.name,
+                fitted.strength,
+                a.unit,
+                fitted.misfit,
+                fitted.common_misfit,
+                d.floor,
+                others.join(", "),
+                a.strength
+            )
+        })
+        .collect()
 }
 
 /// How the verdict was reached, in one paragraph.
@@ -376,6 +407,9 @@ pub fn diagnosis_text(d: &Diagnosis) -> String {
         .collect();
     let _ = writeln!(out, "detection limits (fraction of range): {}", limits.join(", "));
     let _ = writeln!(out, "runs: {} made, {} found in the cache", d.runs.made, d.runs.reused);
+    for words in refined_strengths(d) {
+        let _ = writeln!(out, "{words}");
+    }
     let _ = writeln!(out, "{}", d.verdict);
     out
 }
