@@ -844,14 +844,13 @@ fn rejudge(
         Family::Corrected { drift } => drift,
         _ => features.drift.unwrap_or(1.0),
     };
+    let predicted: Option<Vec<Real>> = sampled.as_ref().and_then(|s| layout.features(s)).map(|rf| {
+        let shift = e.reference_shift.clone().unwrap_or_else(|| vec![0.0; rf.len()]);
+        rf.iter().zip(&shift).zip(&reference.offset).map(|((x, s), o)| x + s - o).collect()
+    });
+    let factor = 1.0 / reference.n as Real + drift;
     let chi2 = |lab: &LabVariance| {
-        sampled.as_ref().and_then(|s| layout.features(s)).map_or(Real::INFINITY, |rf| {
-            let shift = e.reference_shift.clone().unwrap_or_else(|| vec![0.0; rf.len()]);
-            let prediction: Vec<Real> =
-                rf.iter().zip(&shift).zip(&reference.offset).map(|((x, s), o)| x + s - o).collect();
-            let factor = 1.0 / reference.n as Real + drift;
-            statistic::chi2_of(&reference, lab, factor, &prediction, lab_features) / f
-        })
+        predicted.as_ref().map_or(Real::INFINITY, |p| statistic::chi2_of(&reference, lab, factor, p, lab_features) / f)
     };
     let common = chi2(&lab);
     // The lab's shift and the baseline's each depart from the mean shift.
