@@ -13,7 +13,8 @@
 //! the same, so its runs come from the run cache after the first case.
 //!
 //! Prints, per rig: the false-positive rate on null cases (with its 95 %
-//! upper bound), and above the limit the share detected (ranked first and
+//! upper bound), and above the limit the share detected (ranked first, or
+//! chosen over the first by their runs where the diagnosis ran both, and
 //! supported), the share ranked first, the share of detected cases whose
 //! interval holds the truth and whose misfit with the effect on falls
 //! within the floor; below the limit, the share of "cannot tell" (and how
@@ -365,7 +366,8 @@ fn run_case(
     let options = DiagnoseOptions { rounds: 1, ..Default::default() };
     let d = diagnose(evaluator, &options)?;
     let round = &d.rounds[0];
-    let first = round.ranking.first().map_or("-".to_string(), |r| r.name.clone());
+    // The round's winner where its runs settled a contest, else the first ranked.
+    let first = round.winner.clone().or_else(|| round.ranking.first().map(|r| r.name.clone())).unwrap_or("-".into());
     let supported: Vec<String> = round.ranking.iter().filter(|r| r.supported).map(|r| r.name.clone()).collect();
     let interval_holds = match &case.truth {
         Truth::Hidden { effect, strength, .. } => round.ranking.iter().find(|r| &r.name == effect).map(|r| {

@@ -16,12 +16,15 @@
 //!    false-positive rate and the floor; simulated effects give each
 //!    effect's detection limit and interval width (`power`).
 //! 5. The winner (first ranked and supported) runs at its fitted strength,
-//!    on more specimens for its own scatter, is applied, and the next round
+//!    on more specimens for its own scatter (`on_runs`); effects the
+//!    trials cannot tell apart run so against each other (`contest`). The
+//!    winner is applied, and the next round
 //!    looks for a second effect; with several applied, each is refitted with
 //!    the others on. The verdict (`verdict`) follows rules that keep it from
 //!    contradicting the curves or claiming more than the rig can tell.
 
 pub mod calibration;
+pub mod contest;
 pub mod effect;
 pub mod effects;
 pub mod evaluate;
@@ -31,6 +34,7 @@ pub mod history;
 pub mod linalg;
 pub mod model;
 pub mod noise;
+mod on_runs;
 pub mod power;
 pub mod report;
 pub mod smoother;
@@ -44,7 +48,7 @@ use effect::{Effect, TrialSpecimen, registry};
 use evaluate::{Evaluation, Evaluator};
 use features::{Layout, Sampled, mean_sampled};
 use linalg::Matrix;
-use model::{ModelRuns, other_seeds, run_round};
+use model::{ModelRuns, run_round};
 use noise::MeasurementNoise;
 use power::{EffectPower, PowerInputs, RemedyLimit};
 use serde::Serialize;
@@ -134,6 +138,10 @@ pub struct Round {
     /// the data nearly as well (deviance within `statistic::AMBIGUITY`): its
     /// name.
     pub ambiguous_with: Option<String>,
+    /// Where effects the trials could not tell apart (or a winner whose
+    /// runs left the data beyond the floor, and another supported effect)
+    /// were run against each other: what their runs gave.
+    pub contest: Option<contest::Contest>,
 }
 
 /// An effect the diagnosis switched on.
@@ -164,15 +172,6 @@ pub struct Tried {
     pub misfit: Real,
     /// With the round's covariance: what strengths are chosen by.
     pub common_misfit: Real,
-}
-
-/// The winner run and judged at one strength.
-struct Attempt {
-    strength: Real,
-    overrides: Vec<String>,
-    run: Evaluation,
-    confirmed_on: usize,
-    judged: Rejudged,
 }
 
 /// The specimens and noise behind the covariance.
@@ -420,23 +419,84 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         let mut ranking = a.results.clone();
         ranking.sort_by(|x, y| x.deviance.total_cmp(&y.deviance));
         let detected = a.case.detected(&a.calibration.thresholds);
-        let winner = detected.map(|k| a.results[k].clone());
+        let mut winner = detected.map(|k| a.results[k].clone());
         let family_p = a.calibration.family_p(&a.case);
         let ambiguous_with = (winner.is_none() && ranking.first().is_some_and(|r| r.supported))
             .then(|| ranking.get(1).map(|r| r.name.clone()))
             .flatten();
+        let beyond_floor = a.case.baseline_chi2 / layout.names().len() as Real > floor;
+        let cx = on_runs::Context {
+            evaluator: &evaluator,
+            model: &model,
+            analysis: &a,
+            current: &current,
+            others: &others,
+            layout: &layout,
+            lab: &lab,
+            lab_features: &lab_features,
+            options,
+            floor,
+        };
+        let effect_of =
+            |name: &str| registered.iter().find(|e| e.name() == name).expect("a registered effect").as_ref();
+        // The winner's runs, where they were made before it was applied.
+        let mut winner_runs: Option<on_runs::AtFit> = None;
+        let mut contest = None;
+        if round == 0 && beyond_floor {
+            let pair = match &winner {
+                None => contest::without_winner(&ranking, ambiguous_with.as_deref(), floor)
+                    .map(|(x, y, why)| (x.clone(), y.clone(), why)),
+                Some(w) => {
+                    let runs = on_runs::run_at_fit(&cx, effect_of(&w.name), w)?;
+                    let left = runs.chosen.judged.misfit;
+                    winner_runs = Some(runs);
+                    contest::challenger(&ranking, &w.name, floor).filter(|_| left > floor).map(|c| {
+                        let why = format!(
+                            "{}'s runs left the misfit {left:.3}, above the floor, and {} is supported too",
+                            w.name, c.name
+                        );
+                        (w.clone(), c.clone(), why)
+                    })
+                }
+            };
+            if let Some((x, y, why)) = pair {
+                let x_runs = match winner_runs.take() {
+                    Some(runs) => runs,
+                    None => on_runs::run_at_fit(&cx, effect_of(&x.name), &x)?,
+                };
+                let y_runs = on_runs::run_at_fit(&cx, effect_of(&y.name), &y)?;
+                let by_runs = |runs: &on_runs::AtFit| {
+                    (runs.chosen.strength, runs.chosen.judged.common, runs.chosen.judged.common_sd)
+                };
+                let ((xs, xm, xd), (ys, ym, yd)) = (by_runs(&x_runs), by_runs(&y_runs));
+                let judged = [(&x, xs, xm, xd), (&y, ys, ym, yd)];
+                let (c, chosen) = contest::decide(why, &judged, layout.names().len());
+                let incumbent = winner.is_some();
+                match chosen {
+                    Some(0) => (winner, winner_runs) = (Some(x), Some(x_runs)),
+                    Some(_) => (winner, winner_runs) = (Some(y), Some(y_runs)),
+                    // A winner the challenger does not beat stays.
+                    None if incumbent => winner_runs = Some(x_runs),
+                    None => {}
+                }
+                contest = Some(c);
+            }
+        }
         let winner_share = winner.as_ref().map(|w| {
             let k = a.features.effects.iter().position(|e| e.name == w.name).expect("the winner was fitted");
             a.features.effects[k].axis.share_of_range(w.interval.0, w.interval.1)
         });
         let unidentified = winner_share.is_some_and(|share| share >= verdict::UNIDENTIFIED_SHARE);
         if round == 0 && winner.is_none() {
-            contested_words = contested(&ranking, ambiguous_with.as_deref(), family_p, floor);
+            contested_words =
+                contested(&ranking, ambiguous_with.as_deref(), family_p, floor).map(|words| match &contest {
+                    Some(c) => format!("{words}; {}", c.runs_words(floor)),
+                    None => words,
+                });
         }
         if round == 0 && (winner.is_none() || unidentified) {
             // Beyond the floor, effects that would account for the data
             // are what the remedies are for.
-            let beyond_floor = a.case.baseline_chi2 / layout.names().len() as Real > floor;
             let leaning = family_p < calibration::LEAN_P
                 || ambiguous_with.is_some()
                 || unidentified
@@ -451,62 +511,14 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
             calibration: a.calibration.clone(),
             family_p,
             ambiguous_with,
+            contest,
         });
         let Some(win) = winner else { break };
-        let effect = registered.iter().find(|e| e.name() == win.name).expect("a registered effect").as_ref();
-        let k = a.features.effects.iter().position(|e| e.name == win.name).expect("the winner was fitted");
-        let trials_on = a.features.effects[k].specimen.clone();
-        let start = match &trials_on {
-            TrialSpecimen::Baseline => current.specimen.clone(),
-            TrialSpecimen::Fresh => None,
-            TrialSpecimen::Shared(preparation) => evaluator.evaluate("shared specimen", preparation, None)?.specimen,
+        let on_runs::AtFit { chosen, tried } = match winner_runs {
+            Some(runs) => runs,
+            None => on_runs::run_at_fit(&cx, effect_of(&win.name), &win)?,
         };
-        let attempt = |strength: Real| -> anyhow::Result<Attempt> {
-            let overrides = effect.overrides(&model, strength);
-            let run = evaluator.evaluate(&format!("applied_{}", win.name), &overrides, start.as_deref())?;
-            let confirmation = confirm(
-                &evaluator,
-                effect,
-                &model,
-                strength,
-                &a.features,
-                &trials_on,
-                &run,
-                &others,
-                &layout,
-                options,
-            )?;
-            let judged = rejudge(&a, k, &run, &layout, &lab, &lab_features, &confirmation);
-            Ok(Attempt { strength, overrides, run, confirmed_on: confirmation.specimens, judged })
-        };
-        let mut chosen = attempt(win.best)?;
-        let judged_at =
-            |a: &Attempt| Tried { strength: a.strength, misfit: a.judged.misfit, common_misfit: a.judged.common };
-        let mut tried = vec![judged_at(&chosen)];
-        if chosen.judged.misfit > floor {
-            // The fitted strength came from features interpolated between
-            // tried strengths; where its own runs leave the data beyond the
-            // floor, the interpolation may have misplaced it (a response
-            // that bends between them), so the strengths halfway to them,
-            // within the interval, run too and the best is kept: by the
-            // misfit with the round's covariance, since one with each
-            // strength's own scatter favours the strength that scatters most.
-            // Measured on the cyclic box (stop 28): a lab at wall friction
-            // 0.016 fitted at 0.024 between tried 0 and 0.12 left 5.3 on its
-            // runs, above the floor 3.5; 0.012 gave 3.3. Under a variant of
-            // the smoother (not kept) 0.056 won by its own scatter (1.4),
-            // with the curve's NRMSE 0.47 against 0.13 at 0.012.
-            let xs: Vec<Real> = a.features.effects[k].nodes.iter().map(|n| n.0).collect();
-            for strength in a.features.effects[k].axis.halfway_to_neighbours(&xs, win.best, win.interval) {
-                if let Ok(next) = attempt(strength) {
-                    tried.push(judged_at(&next));
-                    if next.judged.common < chosen.judged.common {
-                        chosen = next;
-                    }
-                }
-            }
-        }
-        let Attempt { strength, overrides, run, confirmed_on, judged } = chosen;
+        let on_runs::Attempt { strength, overrides, run, confirmed_on, judged } = chosen;
         applied.push(Applied {
             name: win.name.clone(),
             strength,
@@ -716,175 +728,6 @@ fn spread_share(e: &statistic::EffectFeatures, scatter: &[Real]) -> Real {
     }
     let shares: Vec<Real> = e.interaction.iter().zip(scatter).filter(|(_, s)| **s > 0.0).map(|(v, s)| v / s).collect();
     shares.iter().sum::<Real>() / shares.len().max(1) as Real
-}
-
-/// The winner at its fitted strength on more specimens.
-struct Confirmation {
-    specimens: usize,
-    /// Where its trials continue the baseline's specimen: the effect's shift
-    /// (features at the strength minus at "off") on each specimen, the
-    /// baseline's first.
-    shifts: Vec<Vec<Real>>,
-    /// Otherwise: the features of each specimen prepared under it (the
-    /// applied run's first).
-    specimens_under: Vec<Vec<Real>>,
-    /// Their curves, for the prediction on the page.
-    samples: Vec<Sampled>,
-}
-
-/// Runs the winner at `strength` on `options.model_noise_seeds` more
-/// specimens: continuing their prepared specimens where its trials continue
-/// the baseline's (the spread of its shift is how its size varies between
-/// specimens), else preparing them under it (their mean is the prediction,
-/// their scatter its own).
-#[allow(clippy::too_many_arguments)]
-fn confirm(
-    evaluator: &Evaluator,
-    effect: &dyn Effect,
-    model: &crate::scenario::LoadedScenario,
-    strength: Real,
-    features: &ModelFeatures,
-    trials_on: &TrialSpecimen,
-    applied: &Evaluation,
-    others: &[Evaluation],
-    layout: &Layout,
-    options: &DiagnoseOptions,
-) -> anyhow::Result<Confirmation> {
-    use rayon::prelude::*;
-    let m = options.model_noise_seeds.min(others.len());
-    let feat = |e: &Evaluation| layout.sample(&e.curves).and_then(|s| layout.features(&s));
-    let overrides = effect.overrides(model, strength);
-    let label = format!("{}_confirm_", effect.name());
-    let mut c = Confirmation { specimens: 0, shifts: Vec::new(), specimens_under: Vec::new(), samples: Vec::new() };
-    if *trials_on == TrialSpecimen::Baseline {
-        if let Some(f) = feat(applied) {
-            c.shifts.push(f.iter().zip(&features.current).map(|(a, b)| a - b).collect());
-        }
-        let runs: Vec<(Evaluation, &Evaluation)> = others[..m]
-            .par_iter()
-            .map(|o| Ok((evaluator.evaluate(&label, &overrides, o.specimen.as_deref())?, o)))
-            .collect::<anyhow::Result<_>>()?;
-        c.specimens = runs.len();
-        for (run, off) in &runs {
-            if let (Some(f), Some(f0)) = (feat(run), feat(off)) {
-                c.shifts.push(f.iter().zip(&f0).map(|(a, b)| a - b).collect());
-            }
-        }
-    } else {
-        let seed = model.scenario.simulation.seed;
-        let runs = other_seeds(evaluator, &label, &overrides, seed, m)?;
-        c.specimens = runs.len();
-        for run in std::iter::once(applied).chain(&runs) {
-            if let Some(s) = layout.sample(&run.curves)
-                && let Some(f) = layout.features(&s)
-            {
-                c.specimens_under.push(f);
-                c.samples.push(s);
-            }
-        }
-    }
-    Ok(c)
-}
-
-/// Per-feature sample variances of `rows` (None for fewer than three).
-fn variances(rows: &[Vec<Real>]) -> Option<Vec<Real>> {
-    (rows.len() >= 3).then(|| {
-        let refs: Vec<&[Real]> = rows.iter().map(|r| r.as_slice()).collect();
-        let mean = linalg::mean_of(&refs);
-        (0..mean.len())
-            .map(|i| rows.iter().map(|r| (r[i] - mean[i]).powi(2)).sum::<Real>() / (rows.len() - 1) as Real)
-            .collect()
-    })
-}
-
-/// A winner judged again on its own runs.
-struct Rejudged {
-    misfit: Real,
-    /// The misfit with the round's covariance, before the winner's own
-    /// scatter is added: what strengths are compared by (a strength whose
-    /// specimens scatter more would otherwise fit better for it).
-    common: Real,
-    prediction: Sampled,
-}
-
-/// The winner's misfit against the lab from its runs at the fitted
-/// strength: where its trials continue the baseline's specimen, the applied
-/// run corrected by the baseline's offset, with how the effect's size
-/// varies between specimens added to the variance; else the mean of the
-/// specimens prepared under it, with their scatter where it is larger.
-fn rejudge(
-    a: &Analysis,
-    k: usize,
-    run: &Evaluation,
-    layout: &Layout,
-    lab: &LabVariance,
-    lab_features: &[Real],
-    confirmation: &Confirmation,
-) -> Rejudged {
-    let features = &a.features;
-    let e = &features.effects[k];
-    let mut reference = Reference::new(features, |_| true);
-    let mut lab = lab.clone();
-    let f = layout.names().len() as Real;
-    let mean = mean_sampled(&features.samples);
-    let sampled = layout.sample(&run.curves);
-    if !confirmation.specimens_under.is_empty() {
-        let rows = &confirmation.specimens_under;
-        let refs: Vec<&[Real]> = rows.iter().map(|r| r.as_slice()).collect();
-        let prediction = linalg::mean_of(&refs);
-        let factor = 1.0 / rows.len() as Real;
-        let common = statistic::chi2_of(&reference, &lab, factor, &prediction, lab_features) / f;
-        if let Some(v) = variances(rows) {
-            reference.specimen_cov = reference.specimen_cov.with_variances_at_least(&v);
-        }
-        let misfit = statistic::chi2_of(&reference, &lab, factor, &prediction, lab_features) / f;
-        return Rejudged { misfit, common, prediction: mean_sampled(&confirmation.samples) };
-    }
-    let drift = match e.family {
-        Family::Corrected { drift } => drift,
-        _ => features.drift.unwrap_or(1.0),
-    };
-    let predicted: Option<Vec<Real>> = sampled.as_ref().and_then(|s| layout.features(s)).map(|rf| {
-        let shift = e.reference_shift.clone().unwrap_or_else(|| vec![0.0; rf.len()]);
-        rf.iter().zip(&shift).zip(&reference.offset).map(|((x, s), o)| x + s - o).collect()
-    });
-    let factor = 1.0 / reference.n as Real + drift;
-    let chi2 = |lab: &LabVariance| {
-        predicted.as_ref().map_or(Real::INFINITY, |p| statistic::chi2_of(&reference, lab, factor, p, lab_features) / f)
-    };
-    let common = chi2(&lab);
-    // The lab's shift and the baseline's each depart from the mean shift.
-    if let Some(v) = variances(&confirmation.shifts) {
-        lab.interaction = Some(Matrix::diagonal(&v.iter().map(|x| 2.0 * x).collect::<Vec<_>>()));
-    }
-    let misfit = chi2(&lab);
-    let prediction = match sampled {
-        Some(s) => corrected_curve(&s, &features.samples[0], &mean),
-        None => mean,
-    };
-    Rejudged { misfit, common, prediction }
-}
-
-/// A run on the baseline's specimen moved to the specimens' mean:
-/// `run - (baseline - mean)`, sample by sample.
-fn corrected_curve(run: &Sampled, baseline: &Sampled, mean: &Sampled) -> Sampled {
-    let fix =
-        |r: &[Real], b: &[Real], m: &[Real]| r.iter().zip(b).zip(m).map(|((r, b), m)| r - b + m).collect::<Vec<_>>();
-    Sampled {
-        blocks: run
-            .blocks
-            .iter()
-            .zip(&baseline.blocks)
-            .zip(&mean.blocks)
-            .map(|((r, b), m)| features::SampledBlock {
-                y: fix(&r.y, &b.y, &m.y),
-                v: match (&r.v, &b.v, &m.v) {
-                    (Some(r), Some(b), Some(m)) => Some(fix(r, b, m)),
-                    _ => None,
-                },
-            })
-            .collect(),
-    }
 }
 
 /// With several effects applied, each refitted with the others at their
@@ -1111,7 +954,7 @@ mod tests {
     use super::*;
     use power::Remedy;
 
-    fn result(name: &str, error: Real, supported: bool) -> EffectResult {
+    pub(super) fn result(name: &str, error: Real, supported: bool) -> EffectResult {
         EffectResult {
             name: name.into(),
             signature: String::new(),

@@ -35,7 +35,7 @@ pub fn write_html(
     write!(html, "<h1>{}</h1>", escape(&title))?;
     if let Some(d) = diagnosis {
         write!(html, "<p class=\"verdict\">{}</p>", escape(&d.verdict))?;
-        for words in refined_strengths(d) {
+        for words in contests(d).into_iter().chain(refined_strengths(d)) {
             write!(html, "<p>{}</p>", escape(&words))?;
         }
         html.push_str(&method_paragraph(d));
@@ -90,6 +90,16 @@ pub fn write_html(
     html.push_str("</body></html>");
     std::fs::write(path, html)?;
     Ok(())
+}
+
+/// Each round's contest run on the contenders' own runs, in words, where
+/// the verdict does not already say it (an undecided one without a winner).
+fn contests(d: &Diagnosis) -> Vec<String> {
+    d.rounds
+        .iter()
+        .filter_map(|r| r.contest.as_ref().filter(|c| c.chosen.is_some() || r.winner.is_some()))
+        .map(|c| c.words(d.floor))
+        .collect()
 }
 
 /// For each applied effect whose strength was refined on its own runs, how:
@@ -407,7 +417,7 @@ pub fn diagnosis_text(d: &Diagnosis) -> String {
         .collect();
     let _ = writeln!(out, "detection limits (fraction of range): {}", limits.join(", "));
     let _ = writeln!(out, "runs: {} made, {} found in the cache", d.runs.made, d.runs.reused);
-    for words in refined_strengths(d) {
+    for words in contests(d).into_iter().chain(refined_strengths(d)) {
         let _ = writeln!(out, "{words}");
     }
     let _ = writeln!(out, "{}", d.verdict);

@@ -457,13 +457,30 @@ pub fn chi2_of(
     prediction: &[Real],
     lab_features: &[Real],
 ) -> Real {
+    chi2_with_variance(reference, lab, factor, prediction, lab_features).0
+}
+
+/// [`chi2_of`], and the variance the prediction's own uncertainty gives that
+/// chi^2 (to first order: 4 z'Vz, z = C^-1 d, V = `factor` times the
+/// specimens' covariance), for comparing two predictions' chi^2 by more
+/// than their noise.
+pub fn chi2_with_variance(
+    reference: &Reference,
+    lab: &LabVariance,
+    factor: Real,
+    prediction: &[Real],
+    lab_features: &[Real],
+) -> (Real, Real) {
     let s = reference.specimen_cov.scaled(lab.specimen_factor);
     let mut c = s.combine(factor + 1.0 / lab.repeats as Real, &lab.noise_cov, 1.0 / lab.repeats as Real);
     if let Some(extra) = &lab.interaction {
         c = c.combine(1.0, extra, 1.0);
     }
     let d: Vec<Real> = prediction.iter().zip(lab_features).map(|(p, l)| p - l).collect();
-    c.inverse_spd().quadratic(&d)
+    let z = c.inverse_spd().apply(&d);
+    let chi2 = d.iter().zip(&z).map(|(a, b)| a * b).sum();
+    let variance = 4.0 * factor * s.quadratic(&z);
+    (chi2, variance)
 }
 
 /// The precision matrices of a case, one per prediction variance, with

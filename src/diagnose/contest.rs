@@ -1,0 +1,197 @@
+//! Effects the trials cannot tell apart, judged on their own runs.
+//!
+//! The ranking comes from features interpolated between tried strengths on
+//! few specimens. Where it leaves two effects within a likelihood factor e
+//! of each other (or the first unsupported, a supported one below it), or
+//! where the winner's own runs leave the data beyond the floor while another
+//! supported effect would account for them, both run at their fitted
+//! strengths on the same confirmation specimens, and the one whose runs fit
+//! the lab better by a deviance of `statistic::AMBIGUITY` (2, the factor e)
+//! wins, if it is supported. Measured on the cyclic box (stop 29): wall
+//! friction 0.016 and stone friction both make the sleeper's bed give way,
+//! and the trials alone confused them in 3 of 4 labs.
+
+use super::EffectResult;
+use super::statistic::AMBIGUITY;
+use crate::math::Real;
+use serde::Serialize;
+
+/// One contender, judged on its own runs.
+#[derive(Debug, Clone, Serialize)]
+pub struct Contender {
+    pub name: String,
+    pub strength: Real,
+    pub unit: String,
+    pub supported: bool,
+    /// Its runs' misfit with the round's covariance.
+    pub misfit: Real,
+    /// That misfit's standard deviation from its prediction's uncertainty.
+    pub misfit_sd: Real,
+}
+
+/// Why effects were run against each other, what their runs gave, and which
+/// (if any) their runs tell apart.
+#[derive(Debug, Clone, Serialize)]
+pub struct Contest {
+    pub why: String,
+    /// Best first, by their runs.
+    pub contenders: Vec<Contender>,
+    pub chosen: Option<String>,
+}
+
+impl Contest {
+    /// What the contenders' runs gave, in words.
+    pub fn runs_words(&self, floor: Real) -> String {
+        let each: Vec<String> = self
+            .contenders
+            .iter()
+            .map(|c| format!("{} at {:.4} {} left {:.3} ± {:.3}", c.name, c.strength, c.unit, c.misfit, c.misfit_sd))
+            .collect();
+        let outcome = match &self.chosen {
+            Some(name) => format!("{name} fits better by more than a likelihood factor e beyond their runs' noise"),
+            None => "their runs do not tell them apart, or the better is not supported".to_string(),
+        };
+        format!(
+            "run at their fitted strengths on the same specimens, {} (misfit with the round's covariance ± its sd from \
+             the runs' own noise; floor {floor:.3}): {outcome}",
+            each.join(", ")
+        )
+    }
+
+    /// The contest in words, with why it was run.
+    pub fn words(&self, floor: Real) -> String {
+        format!("{}: {}.", self.why, self.runs_words(floor))
+    }
+}
+
+/// The pair to run where a round has no winner: the first-ranked and the
+/// second where they are within a factor e (the first supported), or the
+/// unsupported first and the best supported effect that would account for
+/// the data (its misfit within the floor at best).
+pub fn without_winner<'a>(
+    ranking: &'a [EffectResult],
+    ambiguous_with: Option<&str>,
+    floor: Real,
+) -> Option<(&'a EffectResult, &'a EffectResult, String)> {
+    let first = ranking.first()?;
+    if let Some(second) = ambiguous_with {
+        let second = ranking.iter().find(|r| r.name == second)?;
+        return Some((
+            first,
+            second,
+            format!("{} is supported but explains the data hardly better than {}", first.name, second.name),
+        ));
+    }
+    let below = ranking[1..].iter().find(|r| r.supported && r.error <= floor)?;
+    (!first.supported).then(|| {
+        (
+            first,
+            below,
+            format!("{} is supported and within the floor at best but ranked below {}", below.name, first.name),
+        )
+    })
+}
+
+/// The effect to run against a winner whose own runs left the data beyond
+/// the floor: the best-ranked other supported effect that would account for
+/// the data.
+pub fn challenger<'a>(ranking: &'a [EffectResult], winner: &str, floor: Real) -> Option<&'a EffectResult> {
+    ranking.iter().find(|r| r.name != winner && r.supported && r.error <= floor)
+}
+
+/// How many standard deviations of their runs' noise two contenders'
+/// deviances must differ by, beyond [`AMBIGUITY`]. Runs prepared under an
+/// effect predict by the mean of a few specimens, whose scatter moves the
+/// misfit: measured on the cyclic box (stop 29), a margin of 2 alone chose
+/// stone friction over the true wall friction in 2 of 4 labs, by
+/// deviances of 7.5 and 7.9 that their runs' noise (sd ~4) covers.
+const RUN_NOISE_SDS: Real = 2.0;
+
+/// One contender as its runs judged it: the effect, the strength it ran
+/// at, and its runs' misfit with the round's covariance with that misfit's
+/// standard deviation.
+pub type Judged<'a> = (&'a EffectResult, Real, Real, Real);
+
+/// Judges the contenders by their runs: the best is chosen where it is
+/// supported and beats every other by a deviance (F features times the
+/// misfits' difference) of [`AMBIGUITY`] plus [`RUN_NOISE_SDS`] standard
+/// deviations of that difference.
+pub fn decide(why: String, contenders: &[Judged], features: usize) -> (Contest, Option<usize>) {
+    let f = features as Real;
+    let mut order: Vec<usize> = (0..contenders.len()).collect();
+    let misfit = |k: usize| contenders[k].2;
+    order.sort_by(|&a, &b| misfit(a).total_cmp(&misfit(b)));
+    let best = order[0];
+    let clear = order[1..].iter().all(|&k| {
+        let sd = (contenders[k].3.powi(2) + contenders[best].3.powi(2)).sqrt();
+        f * (misfit(k) - misfit(best)) >= AMBIGUITY + RUN_NOISE_SDS * f * sd
+    });
+    let chosen = (clear && contenders[best].0.supported).then_some(best);
+    let contest = Contest {
+        why,
+        contenders: order
+            .iter()
+            .map(|&k| {
+                let (result, strength, misfit, misfit_sd) = contenders[k];
+                Contender {
+                    name: result.name.clone(),
+                    strength,
+                    unit: result.unit.clone(),
+                    supported: result.supported,
+                    misfit,
+                    misfit_sd,
+                }
+            })
+            .collect(),
+        chosen: chosen.map(|k| contenders[k].0.name.clone()),
+    };
+    (contest, chosen)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::result;
+    use super::*;
+
+    /// The pair run without a winner: the first and the second where they
+    /// are within a factor e; else an unsupported first and the best
+    /// supported effect within the floor below it; none otherwise.
+    #[test]
+    fn the_pair_without_a_winner_is_the_first_and_who_rivals_it() {
+        let floor = 3.5;
+        let ranking = [result("a", 2.0, true), result("b", 2.5, false), result("c", 3.0, true)];
+        let (x, y, why) = without_winner(&ranking, Some("b"), floor).unwrap();
+        assert_eq!((x.name.as_str(), y.name.as_str()), ("a", "b"));
+        assert!(why.contains("hardly better than b"), "{why}");
+        let unsupported_first = [result("a", 2.0, false), result("b", 4.0, true), result("c", 3.0, true)];
+        let (x, y, _) = without_winner(&unsupported_first, None, floor).unwrap();
+        assert_eq!((x.name.as_str(), y.name.as_str()), ("a", "c"), "b is beyond the floor");
+        let none_within = [result("a", 2.0, false), result("b", 4.0, true)];
+        assert!(without_winner(&none_within, None, floor).is_none());
+        assert_eq!(challenger(&ranking, "a", floor).map(|r| r.name.as_str()), Some("c"));
+    }
+
+    /// The runs decide only by a deviance (F times the misfits' difference)
+    /// of 2 plus 2 sd of their noise, and only for a supported effect: with
+    /// 7 features and no noise, misfits 3.0 and 3.2 differ by 1.4
+    /// (undecided), 3.0 and 3.4 by 2.8 (decided); with sd 0.2 each the
+    /// difference must reach 2 + 2 * 7 * 0.28 = 5.96 (misfits 3.0 and 3.8: 5.6, undecided).
+    #[test]
+    fn the_runs_decide_by_a_likelihood_factor_e_beyond_their_noise_for_a_supported_effect() {
+        let (a, b) = (result("a", 2.0, true), result("b", 2.5, true));
+        let (contest, chosen) = decide("why".into(), &[(&a, 0.2, 3.2, 0.0), (&b, 0.1, 3.0, 0.0)], 7);
+        assert_eq!((chosen, contest.chosen), (None, None));
+        assert_eq!(contest.contenders[0].name, "b", "best first");
+        let (contest, chosen) = decide("why".into(), &[(&a, 0.2, 3.4, 0.0), (&b, 0.1, 3.0, 0.0)], 7);
+        assert_eq!((chosen, contest.chosen.as_deref()), (Some(1), Some("b")));
+        assert!(contest.words(3.5).starts_with("why: run at"), "{}", contest.words(3.5));
+        assert!(contest.runs_words(3.5).contains("b at 0.1000 mu left 3.000 ± 0.000"), "{}", contest.runs_words(3.5));
+        let (_, chosen) = decide("why".into(), &[(&a, 0.2, 3.8, 0.2), (&b, 0.1, 3.0, 0.2)], 7);
+        assert_eq!(chosen, None, "within the runs' noise");
+        let (_, chosen) = decide("why".into(), &[(&a, 0.2, 3.9, 0.2), (&b, 0.1, 3.0, 0.2)], 7);
+        assert_eq!(chosen, Some(1), "6.3 beyond 5.96");
+        let unsupported = result("b", 2.5, false);
+        let (_, chosen) = decide("why".into(), &[(&a, 0.2, 3.4, 0.0), (&unsupported, 0.1, 3.0, 0.0)], 7);
+        assert_eq!(chosen, None, "an unsupported effect is never chosen");
+    }
+}
