@@ -243,6 +243,48 @@ fn the_long_format_file_loads_and_compare_runs_against_it() {
     assert!(model.error.is_finite());
 }
 
+/// Both curves of the file at once (`--curve-column frequency_Hz`): read as
+/// two curves keyed 5 and 20 Hz (29 and 28 rows, as read one at a time
+/// above), each run at its own frequency (the rig's curve key sets
+/// `rig.parameters.frequency`; the runs record no frequency channel, so
+/// each takes its key from its scenario), and compared curve by curve: the
+/// comparison has one fit per frequency, and the 20 Hz run is not the 5 Hz
+/// one (its cycles are 4x shorter, so its series is not the same). A
+/// column that is not a condition is an error naming the conditions.
+#[test]
+fn both_frequencies_of_the_long_format_file_are_compared_at_once() {
+    let overrides: Vec<String> = LAB_LOAD
+        .iter()
+        .map(|s| s.to_string())
+        .chain(["rig.parameters.cycles=4".into(), "rig.parameters.max_axial_strain=0.6".into()])
+        .collect();
+    let rig = rig_kind(&scenario::load(&quick(), &overrides).unwrap()).unwrap();
+    let data = MeasuredData::read(sun2016(), rig, Some("frequency_Hz")).unwrap();
+    let keyed: Vec<(String, usize)> =
+        data.curves().iter().map(|c| (c.key().map_or("-".into(), |k| k.label()), c.len())).collect();
+    assert_eq!(keyed, [("5 Hz".to_string(), 29), ("20 Hz".to_string(), 28)]);
+    let e = MeasuredData::read(sun2016(), rig, Some("load_cycles")).unwrap_err().to_string();
+    assert!(e.contains("'load_cycles'") && e.contains("'frequency_Hz'"), "{e}");
+
+    let cache = scratch("triaxial_both_frequencies_cache");
+    let evaluator = Evaluator::new(&quick(), overrides, data, &cache).unwrap();
+    let model = {
+        let _cores = Cores::take(1);
+        evaluator.evaluate("model", &[], None).unwrap()
+    };
+    println!("{}", ballast::diagnose::report::comparison_text(&model.comparison));
+    let labels: Vec<&str> = model.comparison.curves.iter().map(|c| c.label.as_str()).collect();
+    assert_eq!(labels, ["5 Hz", "20 Hz"]);
+    assert_eq!(model.runs.len(), 2);
+    let series = |k: usize| std::fs::read_to_string(model.runs[k].join("series.csv")).unwrap();
+    assert_ne!(series(0), series(1));
+    assert!(
+        model.comparison.curves.iter().all(|c| c.main.points >= 3),
+        "{:?}",
+        model.comparison.curves.iter().map(|c| c.main.points).collect::<Vec<_>>()
+    );
+}
+
 /// Bad layouts of a long-format file: a quantity the rig does not read, a
 /// strain that is not a number, and a missing condition column are errors
 /// naming the file, the line, the column and the value.

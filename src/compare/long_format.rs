@@ -10,6 +10,10 @@
 //! - condition columns select the rows of the scenario's conditions (its
 //!   frequency, confining pressure ...): other rows are left out, and a
 //!   file with none at them is an error naming the values it has;
+//! - or one condition column, named as the curve column, splits the rows
+//!   into one curve per value (the 5 Hz and 20 Hz curves of one file), each
+//!   keyed by it, for a rig whose curve key is that column: each curve is
+//!   then run at its own value;
 //! - the main quantity's rows make the curve; every other quantity is read
 //!   at the main quantity's abscissae by linear interpolation in log10 of
 //!   the abscissa (the series are digitized on log-spaced cycle grids), and
@@ -47,10 +51,19 @@ struct Row {
     quantity: usize,
     x: Real,
     value: Real,
+    /// The curve column's value, where the rows are split by one.
+    key: Option<Real>,
 }
 
-/// Reads the curve of the scenario's conditions from a long-format file.
-pub fn read(path: &Path, rig: RigKind, format: &LongFormat) -> InputResult<(Curve, Vec<Conversion>)> {
+/// Reads the curve of the scenario's conditions from a long-format file;
+/// with `curve_column` (one of its condition columns), one curve per value
+/// of that column, at the scenario's other conditions.
+pub fn read(
+    path: &Path,
+    rig: RigKind,
+    format: &LongFormat,
+    curve_column: Option<&str>,
+) -> InputResult<(Vec<Curve>, Vec<Conversion>)> {
     let text = std::fs::read_to_string(path).map_err(|e| InputError::new(path, "", format!("cannot read: {e}")))?;
     let mut lines = lines(&text);
     let Some((header_line, header)) = lines.next() else {
@@ -75,8 +88,26 @@ pub fn read(path: &Path, rig: RigKind, format: &LongFormat) -> InputResult<(Curv
         })
     };
     let (q_col, v_col, x_col) = (column(format.quantity)?, column(format.value)?, column(format.independent)?);
-    let conditions: Vec<(usize, &str, Real)> =
-        format.conditions.iter().map(|(c, v)| Ok((column(c)?, *c, *v))).collect::<InputResult<_>>()?;
+    if let Some(name) = curve_column
+        && !format.conditions.iter().any(|(c, _)| *c == name)
+    {
+        return Err(InputError::new(
+            path,
+            format!("column '{name}'"),
+            format!(
+                "is named as the curve column, but a long-format file's curves are split by one of its condition \
+                 columns: {}",
+                format.conditions.iter().map(|(c, _)| format!("'{c}'")).collect::<Vec<_>>().join(", ")
+            ),
+        ));
+    }
+    let key_col = curve_column.map(column).transpose()?;
+    let conditions: Vec<(usize, &str, Real)> = format
+        .conditions
+        .iter()
+        .filter(|(c, _)| Some(*c) != curve_column)
+        .map(|(c, v)| Ok((column(c)?, *c, *v)))
+        .collect::<InputResult<_>>()?;
     // The value column's unit, converted into each quantity's channel.
     let value_unit = Channel::parse_column(format.value).unit;
     let mut conversions = Vec::new();
@@ -144,7 +175,8 @@ pub fn read(path: &Path, rig: RigKind, format: &LongFormat) -> InputResult<(Curv
             selected &= (v - wanted).abs() <= 1e-9 * wanted.abs().max(v.abs()).max(1.0);
         }
         if selected {
-            rows.push(Row { line, quantity, x, value });
+            let key = key_col.map(|k| number(line, &fields, k)).transpose()?;
+            rows.push(Row { line, quantity, x, value, key });
         }
     }
     if rows.is_empty() {
@@ -164,6 +196,30 @@ pub fn read(path: &Path, rig: RigKind, format: &LongFormat) -> InputResult<(Curv
             format!("no row is at the scenario's conditions: {}", conditions.join("; ")),
         ));
     }
+    let mut keys: Vec<Option<Real>> = Vec::new();
+    for r in &rows {
+        if !keys.contains(&r.key) {
+            keys.push(r.key);
+        }
+    }
+    let key_channel = curve_column.map(Channel::parse_column);
+    let curves = keys
+        .into_iter()
+        .map(|key| {
+            let own: Vec<&Row> = rows.iter().filter(|r| r.key == key).collect();
+            let curve = curve_of(path, rig, format, header_line, &own)?;
+            Ok(match (&key_channel, key) {
+                (Some(channel), Some(value)) => curve.with_key(channel.clone(), value),
+                _ => curve,
+            })
+        })
+        .collect::<InputResult<Vec<Curve>>>()?;
+    Ok((curves, conversions))
+}
+
+/// One curve from its rows: the main quantity's rows, and every other
+/// quantity read at their abscissae.
+fn curve_of(path: &Path, rig: RigKind, format: &LongFormat, header_line: usize, rows: &[&Row]) -> InputResult<Curve> {
     let channel = |q: usize| format.quantities[q].1.channel();
     let mains = rig.mains();
     let Some(main) =
@@ -179,7 +235,7 @@ pub fn read(path: &Path, rig: RigKind, format: &LongFormat) -> InputResult<(Curv
             ),
         ));
     };
-    let of = |q: usize| rows.iter().filter(move |r| r.quantity == q);
+    let of = |q: usize| rows.iter().copied().filter(move |r| r.quantity == q);
     let x: Vec<Real> = of(main).map(|r| r.x).collect();
     let mut columns = vec![(rig.independent(), x.clone()), (channel(main), of(main).map(|r| r.value).collect())];
     for q in (0..format.quantities.len()).filter(|&q| q != main) {
@@ -190,8 +246,7 @@ pub fn read(path: &Path, rig: RigKind, format: &LongFormat) -> InputResult<(Curv
         columns.push((channel(q), at_main_abscissae(path, format, &own, &of(main).collect::<Vec<_>>())?));
     }
     let data_rows = of(main).map(|r| r.line - header_line).collect();
-    let curve = Curve::from_rows(path.display().to_string(), None, None, data_rows, columns);
-    Ok((curve, conversions))
+    Ok(Curve::from_rows(path.display().to_string(), None, None, data_rows, columns))
 }
 
 /// A quantity's values at the main rows' abscissae, linear in log10 x.

@@ -40,24 +40,18 @@ impl MeasuredData {
     /// curves of `compare` are loaded, and how any run serves as measurement.
     ///
     /// A rig that declares a long format reads a file with its quantity
-    /// column as one curve of the scenario's conditions ([`super::long_format`]).
+    /// column as one curve of the scenario's conditions, or one curve per
+    /// value of the condition `curve_column` names ([`super::long_format`]).
     pub fn read(path: impl AsRef<Path>, rig: RigKind, curve_column: Option<&str>) -> InputResult<MeasuredData> {
         if let Some(format) = rig.long_format()
             && super::long_format::is_long_format(path.as_ref(), format)
         {
             let file = path.as_ref();
-            if let Some(column) = curve_column {
-                return Err(InputError::new(
-                    file,
-                    format!("column '{column}'"),
-                    "is named as the curve column, but a long-format file's curve is chosen by its condition \
-                     columns at the scenario's values: leave --curve-column out"
-                        .to_string(),
-                ));
+            let (curves, conversions) = super::long_format::read(file, rig, format, curve_column)?;
+            for curve in &curves {
+                validate_curve(rig, curve)?;
             }
-            let (curve, conversions) = super::long_format::read(file, rig, format)?;
-            validate_curve(rig, &curve)?;
-            return Ok(MeasuredData { file: file.display().to_string(), curves: vec![curve], conversions });
+            return Ok(MeasuredData { file: file.display().to_string(), curves, conversions });
         }
         let series = Series::read(path.as_ref())?;
         MeasuredData::from_series(path, &series, rig, curve_column)

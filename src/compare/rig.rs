@@ -55,8 +55,9 @@ pub struct CurveKeySetting {
     pub setting: &'static str,
     pub unit: &'static str,
     /// The measured channel that must agree with the scenario's setting in
-    /// a file of one curve without a key (`normal_stress_kPa`).
-    pub measured: Declared,
+    /// a file of one curve without a key (`normal_stress_kPa`); None where
+    /// a lab file records none (a cyclic cell's frequency).
+    pub measured: Option<Declared>,
 }
 
 /// How the main curve is taken from a curve.

@@ -111,8 +111,15 @@ impl Evaluator {
             let series_path = run.dir.join("series.csv");
             let series = Series::read(&series_path)?;
             let data = MeasuredData::from_series(&series_path, &series, self.rig, None)?;
-            // A file of one curve without a key is compared with the run as it is.
-            curves.extend(data.curves().iter().map(|c| if keyed { c.clone() } else { c.clone().without_key() }));
+            // A file of one curve without a key is compared with the run as it
+            // is; a run whose series lacks the curve column (a cyclic cell's
+            // frequency) takes its key from its scenario.
+            let own_key = self.rig.default_curve_column().zip(loaded.scenario.rig.curve_key_value());
+            curves.extend(data.curves().iter().map(|c| match (keyed, c.key(), &own_key) {
+                (false, _, _) => c.clone().without_key(),
+                (true, None, Some((channel, value))) => c.clone().with_key(channel.clone(), *value),
+                (true, _, _) => c.clone(),
+            }));
             runs.push(run.dir);
         }
         let comparison = compare::compare(self.rig, &curves, &self.measured)?;
@@ -165,7 +172,9 @@ fn check_single_curve(rig: RigKind, loaded: &LoadedScenario, measured: &Measured
         return Ok(());
     };
     let (setting, unit) = (key.setting, key.unit);
-    let channel = key.measured.channel();
+    let Some(channel) = key.measured.map(|m| m.channel()) else {
+        return Ok(());
+    };
     let Some(sigma) = measured.curves().first().and_then(|c| c.values(&channel)) else {
         return Ok(());
     };

@@ -141,7 +141,7 @@ static COMPARISON: Comparable = Comparable {
         column: TARGET_NORMAL_STRESS,
         setting: "rig.normal_stress_kpa",
         unit: "kPa",
-        measured: NORMAL_STRESS,
+        measured: Some(NORMAL_STRESS),
     }),
     main_sampling: MainSampling::AsSampled,
     phases: &[

@@ -64,8 +64,10 @@ pub struct CurveKeySpec {
     /// The column that tells a file's curves apart, and its unit.
     pub column: String,
     pub unit: String,
-    /// The probe that must agree with the parameter in a file of one curve.
-    pub measured: String,
+    /// The probe that must agree with the parameter in a file of one curve
+    /// (none where lab files do not record it).
+    #[serde(default)]
+    pub measured: Option<String>,
 }
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -145,7 +147,9 @@ impl CompareSpec {
             probe("secondary", s)?;
         }
         if let Some(key) = &self.curve_key {
-            probe("curve_key.measured", &key.measured)?;
+            if let Some(measured) = &key.measured {
+                probe("curve_key.measured", measured)?;
+            }
             if !spec.parameters.contains_key(&key.parameter) {
                 return Err(InputError::new(
                     file,
@@ -243,7 +247,7 @@ impl CompareSpec {
                 column: Declared::new(intern(&k.column), intern(&k.unit)),
                 setting: intern(&format!("rig.parameters.{}", k.parameter)),
                 unit: intern(&k.unit),
-                measured: declared(&k.measured),
+                measured: k.measured.as_deref().map(declared),
             }),
             main_sampling: match &self.main_sampling {
                 SamplingSpec::AsSampled => MainSampling::AsSampled,
