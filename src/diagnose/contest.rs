@@ -12,6 +12,8 @@
 //! and the trials alone confused them in 3 of 4 labs.
 
 use super::EffectResult;
+use super::effect::Effect;
+use super::on_runs::{AtFit, Context, run_at_fit};
 use super::statistic::AMBIGUITY;
 use crate::math::Real;
 use serde::Serialize;
@@ -62,6 +64,62 @@ impl Contest {
     pub fn words(&self, floor: Real) -> String {
         format!("{}: {}.", self.why, self.runs_words(floor))
     }
+}
+
+/// A round's winner after any contest: the winner, its runs where they were
+/// made in the contest, and the contest.
+pub(super) struct Settled {
+    pub winner: Option<EffectResult>,
+    pub runs: Option<AtFit>,
+    pub contest: Option<Contest>,
+}
+
+/// For a round whose data lie beyond the floor: runs the pair the trials
+/// cannot tell apart ([`without_winner`]), or the winner and its
+/// [`challenger`] where the winner's own runs leave the data beyond the
+/// floor, and takes the one their runs choose ([`decide`]). A winner its
+/// challenger does not beat stays.
+pub(super) fn settle<'e>(
+    cx: &Context,
+    effect_of: &dyn Fn(&str) -> &'e dyn Effect,
+    ranking: &[EffectResult],
+    winner: Option<EffectResult>,
+    ambiguous_with: Option<&str>,
+) -> anyhow::Result<Settled> {
+    let mut winner_runs = None;
+    let pair = match &winner {
+        None => without_winner(ranking, ambiguous_with, cx.floor).map(|(x, y, why)| (x.clone(), y.clone(), why)),
+        Some(w) => {
+            let runs = run_at_fit(cx, effect_of(&w.name), w)?;
+            let left = runs.chosen.judged.misfit;
+            winner_runs = Some(runs);
+            challenger(ranking, &w.name, cx.floor).filter(|_| left > cx.floor).map(|c| {
+                let why = format!(
+                    "{}'s runs left the misfit {left:.3}, above the floor, and {} is supported too",
+                    w.name, c.name
+                );
+                (w.clone(), c.clone(), why)
+            })
+        }
+    };
+    let Some((x, y, why)) = pair else {
+        return Ok(Settled { winner, runs: winner_runs, contest: None });
+    };
+    let x_runs = match winner_runs {
+        Some(runs) => runs,
+        None => run_at_fit(cx, effect_of(&x.name), &x)?,
+    };
+    let y_runs = run_at_fit(cx, effect_of(&y.name), &y)?;
+    let by_runs = |runs: &AtFit| (runs.chosen.strength, runs.chosen.judged.common, runs.chosen.judged.common_sd);
+    let ((xs, xm, xd), (ys, ym, yd)) = (by_runs(&x_runs), by_runs(&y_runs));
+    let (contest, chosen) = decide(why, &[(&x, xs, xm, xd), (&y, ys, ym, yd)], cx.layout.names().len());
+    let (winner, runs) = match chosen {
+        Some(0) => (Some(x), Some(x_runs)),
+        Some(_) => (Some(y), Some(y_runs)),
+        None if winner.is_some() => (winner, Some(x_runs)),
+        None => (None, None),
+    };
+    Ok(Settled { winner, runs, contest: Some(contest) })
 }
 
 /// The pair to run where a round has no winner: the first-ranked and the

@@ -419,7 +419,7 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         let mut ranking = a.results.clone();
         ranking.sort_by(|x, y| x.deviance.total_cmp(&y.deviance));
         let detected = a.case.detected(&a.calibration.thresholds);
-        let mut winner = detected.map(|k| a.results[k].clone());
+        let winner = detected.map(|k| a.results[k].clone());
         let family_p = a.calibration.family_p(&a.case);
         let ambiguous_with = (winner.is_none() && ranking.first().is_some_and(|r| r.supported))
             .then(|| ranking.get(1).map(|r| r.name.clone()))
@@ -439,49 +439,11 @@ pub fn diagnose(mut evaluator: Evaluator, options: &DiagnoseOptions) -> anyhow::
         };
         let effect_of =
             |name: &str| registered.iter().find(|e| e.name() == name).expect("a registered effect").as_ref();
-        // The winner's runs, where they were made before it was applied.
-        let mut winner_runs: Option<on_runs::AtFit> = None;
-        let mut contest = None;
-        if round == 0 && beyond_floor {
-            let pair = match &winner {
-                None => contest::without_winner(&ranking, ambiguous_with.as_deref(), floor)
-                    .map(|(x, y, why)| (x.clone(), y.clone(), why)),
-                Some(w) => {
-                    let runs = on_runs::run_at_fit(&cx, effect_of(&w.name), w)?;
-                    let left = runs.chosen.judged.misfit;
-                    winner_runs = Some(runs);
-                    contest::challenger(&ranking, &w.name, floor).filter(|_| left > floor).map(|c| {
-                        let why = format!(
-                            "{}'s runs left the misfit {left:.3}, above the floor, and {} is supported too",
-                            w.name, c.name
-                        );
-                        (w.clone(), c.clone(), why)
-                    })
-                }
-            };
-            if let Some((x, y, why)) = pair {
-                let x_runs = match winner_runs.take() {
-                    Some(runs) => runs,
-                    None => on_runs::run_at_fit(&cx, effect_of(&x.name), &x)?,
-                };
-                let y_runs = on_runs::run_at_fit(&cx, effect_of(&y.name), &y)?;
-                let by_runs = |runs: &on_runs::AtFit| {
-                    (runs.chosen.strength, runs.chosen.judged.common, runs.chosen.judged.common_sd)
-                };
-                let ((xs, xm, xd), (ys, ym, yd)) = (by_runs(&x_runs), by_runs(&y_runs));
-                let judged = [(&x, xs, xm, xd), (&y, ys, ym, yd)];
-                let (c, chosen) = contest::decide(why, &judged, layout.names().len());
-                let incumbent = winner.is_some();
-                match chosen {
-                    Some(0) => (winner, winner_runs) = (Some(x), Some(x_runs)),
-                    Some(_) => (winner, winner_runs) = (Some(y), Some(y_runs)),
-                    // A winner the challenger does not beat stays.
-                    None if incumbent => winner_runs = Some(x_runs),
-                    None => {}
-                }
-                contest = Some(c);
-            }
-        }
+        let contest::Settled { winner, runs: winner_runs, contest } = if round == 0 && beyond_floor {
+            contest::settle(&cx, &effect_of, &ranking, winner, ambiguous_with.as_deref())?
+        } else {
+            contest::Settled { winner, runs: None, contest: None }
+        };
         let winner_share = winner.as_ref().map(|w| {
             let k = a.features.effects.iter().position(|e| e.name == w.name).expect("the winner was fitted");
             a.features.effects[k].axis.share_of_range(w.interval.0, w.interval.1)
