@@ -7,9 +7,12 @@
 //! supported effect would account for them, both run at their fitted
 //! strengths on the same confirmation specimens, and the one whose runs fit
 //! the lab better by a deviance of `statistic::AMBIGUITY` (2, the factor e)
-//! wins, if it is supported. Measured on the cyclic box (stop 29): wall
-//! friction 0.016 and stone friction both make the sleeper's bed give way,
-//! and the trials alone confused them in 3 of 4 labs.
+//! plus two standard deviations of their runs' own noise wins, if it is
+//! supported. Measured on the cyclic box (stop 29): wall friction 0.016 and
+//! stone friction both make the sleeper's bed give way; the trials left 4
+//! labs at or above the limits undecided or wrong between them, and the
+//! runs settle one (stone friction 0.2), the others staying within their
+//! runs' noise.
 
 use super::EffectResult;
 use super::effect::Effect;
