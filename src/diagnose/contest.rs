@@ -113,9 +113,16 @@ pub(super) fn settle<'e>(
         None => run_at_fit(cx, effect_of(&x.name), &x)?,
     };
     let y_runs = run_at_fit(cx, effect_of(&y.name), &y)?;
-    let by_runs = |runs: &AtFit| (runs.chosen.strength, runs.chosen.judged.common, runs.chosen.judged.common_sd);
-    let ((xs, xm, xd), (ys, ym, yd)) = (by_runs(&x_runs), by_runs(&y_runs));
-    let (contest, chosen) = decide(why, &[(&x, xs, xm, xd), (&y, ys, ym, yd)], cx.layout.names().len());
+    let judged = |r: &EffectResult, runs: &AtFit| Contender {
+        name: r.name.clone(),
+        strength: runs.chosen.strength,
+        unit: r.unit.clone(),
+        supported: r.supported,
+        misfit: runs.chosen.judged.common,
+        misfit_sd: runs.chosen.judged.common_sd,
+    };
+    let contenders = vec![judged(&x, &x_runs), judged(&y, &y_runs)];
+    let (contest, chosen) = decide(why, contenders, cx.layout.names().len());
     let (winner, runs) = match chosen {
         Some(0) => (Some(x), Some(x_runs)),
         Some(_) => (Some(y), Some(y_runs)),
@@ -168,51 +175,33 @@ pub fn challenger<'a>(ranking: &'a [EffectResult], winner: &str, floor: Real) ->
 /// deviances of 7.5 and 7.9 that their runs' noise (sd ~4) covers.
 const RUN_NOISE_SDS: Real = 2.0;
 
-/// One contender as its runs judged it: the effect, the strength it ran
-/// at, and its runs' misfit with the round's covariance with that misfit's
-/// standard deviation.
-pub type Judged<'a> = (&'a EffectResult, Real, Real, Real);
-
-/// Judges the contenders by their runs: the best is chosen where it is
-/// supported and beats every other by a deviance (F features times the
-/// misfits' difference) of [`AMBIGUITY`] plus [`RUN_NOISE_SDS`] standard
-/// deviations of that difference.
-pub fn decide(why: String, contenders: &[Judged], features: usize) -> (Contest, Option<usize>) {
+/// Judges the contenders by their runs: the best is chosen (its index in
+/// `contenders`) where it is supported and beats every other by a deviance
+/// (F features times the misfits' difference) of [`AMBIGUITY`] plus
+/// [`RUN_NOISE_SDS`] standard deviations of that difference.
+pub fn decide(why: String, mut contenders: Vec<Contender>, features: usize) -> (Contest, Option<usize>) {
     let f = features as Real;
-    let mut order: Vec<usize> = (0..contenders.len()).collect();
-    let misfit = |k: usize| contenders[k].2;
-    order.sort_by(|&a, &b| misfit(a).total_cmp(&misfit(b)));
-    let best = order[0];
-    let clear = order[1..].iter().all(|&k| {
-        let sd = (contenders[k].3.powi(2) + contenders[best].3.powi(2)).sqrt();
-        f * (misfit(k) - misfit(best)) >= AMBIGUITY + RUN_NOISE_SDS * f * sd
+    let best = (0..contenders.len()).min_by(|&a, &b| contenders[a].misfit.total_cmp(&contenders[b].misfit));
+    let best = best.expect("two contenders");
+    let b = &contenders[best];
+    let clear = contenders.iter().enumerate().filter(|&(k, _)| k != best).all(|(_, c)| {
+        let sd = (c.misfit_sd.powi(2) + b.misfit_sd.powi(2)).sqrt();
+        f * (c.misfit - b.misfit) >= AMBIGUITY + RUN_NOISE_SDS * f * sd
     });
-    let chosen = (clear && contenders[best].0.supported).then_some(best);
-    let contest = Contest {
-        why,
-        contenders: order
-            .iter()
-            .map(|&k| {
-                let (result, strength, misfit, misfit_sd) = contenders[k];
-                Contender {
-                    name: result.name.clone(),
-                    strength,
-                    unit: result.unit.clone(),
-                    supported: result.supported,
-                    misfit,
-                    misfit_sd,
-                }
-            })
-            .collect(),
-        chosen: chosen.map(|k| contenders[k].0.name.clone()),
-    };
-    (contest, chosen)
+    let chosen = (clear && b.supported).then_some(best);
+    let chosen_name = chosen.map(|k| contenders[k].name.clone());
+    contenders.sort_by(|x, y| x.misfit.total_cmp(&y.misfit));
+    (Contest { why, contenders, chosen: chosen_name }, chosen)
 }
 
 #[cfg(test)]
 mod tests {
     use super::super::tests::result;
     use super::*;
+
+    fn contender(name: &str, strength: Real, misfit: Real, misfit_sd: Real, supported: bool) -> Contender {
+        Contender { name: name.into(), strength, unit: "mu".into(), supported, misfit, misfit_sd }
+    }
 
     /// The pair run without a winner: the first and the second where they
     /// are within a factor e; else an unsupported first and the best
@@ -239,20 +228,23 @@ mod tests {
     /// difference must reach 2 + 2 * 7 * 0.28 = 5.96 (misfits 3.0 and 3.8: 5.6, undecided).
     #[test]
     fn the_runs_decide_by_a_likelihood_factor_e_beyond_their_noise_for_a_supported_effect() {
-        let (a, b) = (result("a", 2.0, true), result("b", 2.5, true));
-        let (contest, chosen) = decide("why".into(), &[(&a, 0.2, 3.2, 0.0), (&b, 0.1, 3.0, 0.0)], 7);
+        let (contest, chosen) =
+            decide("why".into(), vec![contender("a", 0.2, 3.2, 0.0, true), contender("b", 0.1, 3.0, 0.0, true)], 7);
         assert_eq!((chosen, contest.chosen), (None, None));
         assert_eq!(contest.contenders[0].name, "b", "best first");
-        let (contest, chosen) = decide("why".into(), &[(&a, 0.2, 3.4, 0.0), (&b, 0.1, 3.0, 0.0)], 7);
+        let (contest, chosen) =
+            decide("why".into(), vec![contender("a", 0.2, 3.4, 0.0, true), contender("b", 0.1, 3.0, 0.0, true)], 7);
         assert_eq!((chosen, contest.chosen.as_deref()), (Some(1), Some("b")));
         assert!(contest.words(3.5).starts_with("why: run at"), "{}", contest.words(3.5));
         assert!(contest.runs_words(3.5).contains("b at 0.1000 mu left 3.000 ± 0.000"), "{}", contest.runs_words(3.5));
-        let (_, chosen) = decide("why".into(), &[(&a, 0.2, 3.8, 0.2), (&b, 0.1, 3.0, 0.2)], 7);
+        let (_, chosen) =
+            decide("why".into(), vec![contender("a", 0.2, 3.8, 0.2, true), contender("b", 0.1, 3.0, 0.2, true)], 7);
         assert_eq!(chosen, None, "within the runs' noise");
-        let (_, chosen) = decide("why".into(), &[(&a, 0.2, 3.9, 0.2), (&b, 0.1, 3.0, 0.2)], 7);
+        let (_, chosen) =
+            decide("why".into(), vec![contender("a", 0.2, 3.9, 0.2, true), contender("b", 0.1, 3.0, 0.2, true)], 7);
         assert_eq!(chosen, Some(1), "6.3 beyond 5.96");
-        let unsupported = result("b", 2.5, false);
-        let (_, chosen) = decide("why".into(), &[(&a, 0.2, 3.4, 0.0), (&unsupported, 0.1, 3.0, 0.0)], 7);
+        let unsupported = vec![contender("a", 0.2, 3.4, 0.0, true), contender("b", 0.1, 3.0, 0.0, false)];
+        let (_, chosen) = decide("why".into(), unsupported, 7);
         assert_eq!(chosen, None, "an unsupported effect is never chosen");
     }
 }

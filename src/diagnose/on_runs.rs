@@ -220,17 +220,17 @@ fn rejudge(
     });
     let factor = 1.0 / reference.n as Real + drift;
     let chi2 = |lab: &LabVariance| {
-        predicted.as_ref().map_or(Real::INFINITY, |p| statistic::chi2_of(&reference, lab, factor, p, lab_features) / f)
+        predicted.as_ref().map_or((Real::INFINITY, 0.0), |p| {
+            let (chi2, variance) = statistic::chi2_with_variance(&reference, lab, factor, p, lab_features);
+            (chi2 / f, variance.sqrt() / f)
+        })
     };
-    let (common, common_sd) = predicted.as_ref().map_or((Real::INFINITY, 0.0), |p| {
-        let (chi2, variance) = statistic::chi2_with_variance(&reference, &lab, factor, p, lab_features);
-        (chi2 / f, variance.sqrt() / f)
-    });
+    let (common, common_sd) = chi2(&lab);
     // The lab's shift and the baseline's each depart from the mean shift.
     if let Some(v) = variances(&confirmation.shifts) {
         lab.interaction = Some(Matrix::diagonal(&v.iter().map(|x| 2.0 * x).collect::<Vec<_>>()));
     }
-    let misfit = chi2(&lab);
+    let (misfit, _) = chi2(&lab);
     let prediction = match sampled {
         Some(s) => corrected_curve(&s, &features.samples[0], &mean),
         None => mean,
