@@ -216,6 +216,10 @@ fn run_in(pool: &rayon::ThreadPool, loaded: &LoadedScenario, options: &RunOption
         "rayleigh_time_s": crate::timestep::analyse(&ball_kinds(&world), &[], &world.materials, world.laws(), 1.0).rayleigh,
         "stones": world.stones.len(),
         "balls": world.stones.ball_count(),
+        // A fill falling in turn: when each layer fell, and any still held.
+        "layers_fell_at_s": world.held_layers.release_times,
+        "layers_at_rest_at_s": world.held_layers.settled_at,
+        "layers_held": world.layers_held(),
         "threads": pool.current_num_threads(),
         "loop_wall_time_s": loop_seconds,
         "particle_steps_per_s": world.stones.len() as f64 * steps as f64 / loop_seconds.max(1e-9),

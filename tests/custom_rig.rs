@@ -940,3 +940,92 @@ fn a_stage_when_keeps_or_leaves_out_the_stage_by_a_parameter() {
     let e = scenario::load(&path, &["rig.parameters.alt=0.5".to_string()]).unwrap_err().to_string();
     assert!(e.contains("when.toml") && e.contains("rig.stage.cyclic.when") && e.contains("allowed: 1"), "{e}");
 }
+
+/// The stones of `scenario_text`, 60 of them, in three layers of a 0.6 m
+/// column (slabs 0.2 m high), falling at once or in turn, with one stage
+/// that ends at rest.
+fn layered_text(release: &str) -> String {
+    let rig = r#"
+[[rig.part]]
+name = "walls"
+material = "steel"
+motion = "fixed"
+shapes = [
+    { kind = "box", centre = [-0.01, 0.05, 0.35], half = [0.01, 0.07, 0.35] },
+    { kind = "box", centre = [0.11, 0.05, 0.35], half = [0.01, 0.07, 0.35] },
+    { kind = "box", centre = [0.05, -0.01, 0.35], half = [0.05, 0.01, 0.35] },
+    { kind = "box", centre = [0.05, 0.11, 0.35], half = [0.05, 0.01, 0.35] },
+]
+
+[[rig.stage]]
+name = "deposit"
+end = { at_rest = { ratio = 0.02, after = 0.05 } }
+"#;
+    scenario_text(60, 3.0, rig).replace(
+        "region = [[0.0, 0.0, 0.0], [0.1, 0.1, 0.03]]",
+        &format!("region = [[0.006, 0.006, 0.01], [0.094, 0.094, 0.61]]\nlayers = 3\nrelease = \"{release}\""),
+    )
+}
+
+/// A fill falling in turn: each layer falls once the stones below are at
+/// rest (by its own definition, checked on the energy trace), from just
+/// above them, so no stone is ever faster than a free fall from a slab's
+/// height plus its largest diameter, sqrt(2 g (0.2 + 0.012)) = 2.04 m/s
+/// (5 % for the bounce of a stone landing on a moving one), where at once
+/// the top slab's stones land at sqrt(2 g 0.4) = 2.8 m/s or more. The
+/// deposit stage ends only after the last layer is at rest, and a run
+/// checkpointed between two layers' falls resumes bit for bit.
+#[test]
+fn a_fill_in_turn_drops_each_layer_onto_the_stones_at_rest_below() {
+    let dir = scratch("custom_rig_layers_in_turn");
+    let peak_speed = |release: &str| {
+        let path = write(&dir, &format!("{release}.toml"), &layered_text(release));
+        let loaded = load(&path, &[]);
+        let mut built = scenario::build_world(&loaded).unwrap();
+        let mut rig = Rig::new(&loaded, &mut built).unwrap_or_else(|e| panic!("{e}"));
+        let mut world = built.world;
+        let (mut trace, mut fastest): (Vec<(f64, f64)>, f64) = (Vec::new(), 0.0);
+        while !rig.done(&world) && world.time < 3.0 {
+            trace.push((world.time, world.stones.kinetic_energy()));
+            rig.drive(&mut world);
+            world.step().unwrap();
+            fastest = world.stones.velocity.iter().map(|v| v.length()).fold(fastest, f64::max);
+        }
+        assert!(rig.done(&world), "{release}: the deposit did not end within 3 s");
+        assert_eq!((world.stones.len(), world.layers_held()), (60, 0), "{release}: every stone fell");
+        (fastest, world, rig, trace, path)
+    };
+    let (at_once, ..) = peak_speed("at_once");
+    let (in_turn, world, rig, trace, path) = peak_speed("in_turn");
+    assert!(at_once > (2.0 * 9.81 * 0.4_f64).sqrt(), "at once the top slab falls 0.4 m and more: {at_once} m/s");
+    assert!(
+        in_turn < 1.05 * (2.0 * 9.81 * 0.212_f64).sqrt(),
+        "in turn no stone falls further than a slab: {in_turn} m/s"
+    );
+    let fell = &world.held_layers.release_times;
+    assert_eq!(fell.len(), 3, "{fell:?}");
+    let rested = world.held_layers.settled_at.expect("the last layer came to rest");
+    let at_rest = [fell[1], fell[2], rested];
+    for k in 0..3 {
+        let since = if k == 0 { 0.0 } else { at_rest[k - 1] };
+        let energy_at = |t: f64| trace.iter().find(|(s, _)| *s == t).unwrap().1;
+        let peak = trace.iter().filter(|(t, _)| *t >= since && *t < at_rest[k]).map(|p| p.1).fold(0.0, f64::max);
+        let e = energy_at(at_rest[k]);
+        assert!(e < 0.05 * peak, "layer {k} at rest when the next fell (or the deposit ended): {e} J of {peak} J");
+    }
+    assert!(rested > fell[2] + (2.0 * 0.18 / 9.81_f64).sqrt(), "the last layer had time to land: {rested} s");
+    let ended = stage_ends(&rig, &world)[0].1;
+    assert!(ended >= rested, "the stage waits for the last layer to rest: {ended} s, {rested} s");
+
+    // Checkpointed after the second layer fell, resumed: the same run.
+    let (straight, first, resumed) = (dir.join("straight"), dir.join("first"), dir.join("resumed"));
+    let p = path.to_str().unwrap();
+    let _cores = crate::util::Cores::take(1);
+    run_cli(&[p], &straight);
+    let mid = ((fell[1] + 0.05) / world.dt) as u64;
+    run_cli(&[p, "--checkpoint-at-step", &mid.to_string()], &first);
+    let checkpoint = first.join(format!("checkpoint_{mid}.bin"));
+    run_cli(&[p, "--resume", checkpoint.to_str().unwrap()], &resumed);
+    assert_eq!(summary(&straight)["state_hash"], summary(&resumed)["state_hash"], "resumed between layers");
+    assert_eq!(summary(&straight)["layers_fell_at_s"], summary(&resumed)["layers_fell_at_s"]);
+}

@@ -101,8 +101,12 @@ pub fn preview(loaded: &LoadedScenario, options: &PreviewOptions) -> anyhow::Res
     svg::write(&out.join("preview.svg"), name, &geometry, layout.container, &findings)?;
     vtk::write_structures(out.join("preview_parts.vtk"), world)?;
     vtk::write_particles(out.join("preview_stones.vtk"), world)?;
+    let held = match world.layers_held() {
+        0 => String::new(),
+        n => format!("; {n} more layers held above, to fall in turn (not drawn)"),
+    };
     let mut text = format!(
-        "{name}: {} parts, {} stones ({} balls)\n",
+        "{name}: {} parts, {} stones ({} balls){held}\n",
         world.structures.list.len(),
         world.stones.len(),
         world.stones.ball_count()

@@ -9,8 +9,8 @@ use std::path::Path;
 /// File signature and format version (5: the schedule counts the series
 /// rows written, so a resumed run continues its series.csv exactly; the
 /// world keeps its last contact results, which servos read; 6: the world
-/// holds its membranes).
-const MAGIC: &[u8; 12] = b"BALLASTCKPT\x06";
+/// holds its membranes; 7: and a fill's layers still to fall in turn).
+const MAGIC: &[u8; 12] = b"BALLASTCKPT\x07";
 
 /// A checkpoint as read back.
 #[derive(Deserialize)]

@@ -40,6 +40,10 @@ pub fn state_hash(world: &World) -> String {
             vectors(&mut h, &[history.spring, history.rolling]);
         }
     }
+    // Layers still to fall in turn (none in most runs, whose hashes stay as they were).
+    if world.layers_held() > 0 {
+        h.update(&(world.layers_held() as u64).to_le_bytes());
+    }
     h.finalize().to_hex().to_string()
 }
 

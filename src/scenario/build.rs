@@ -13,6 +13,7 @@ use crate::specimen::placement::{lattice_positions, random_orientation, random_p
 use crate::specimen::psd::{Amount, Basis, Grading};
 use crate::timestep::{self, TimeStepReport};
 use crate::world::World;
+use crate::world::layers::HeldStone;
 use crate::world::stones::Placement;
 use crate::world::structures::Motion;
 use rand::SeedableRng;
@@ -251,11 +252,25 @@ fn add_fill(
         positions.extend(layer_positions);
     }
     let velocity = Vec3::from_array(fill.velocity);
-    for (&shape, position) in chosen.iter().zip(positions) {
+    // In turn, every layer but the first is held (drawn the same as at once).
+    let in_world = match fill.release {
+        Release::AtOnce => fill.count,
+        Release::InTurn => fill.count / fill.layers,
+    };
+    let mut held: Vec<Vec<HeldStone>> = vec![Vec::new(); fill.layers];
+    for (i, (&shape, position)) in chosen.iter().zip(positions).enumerate() {
         let orientation = if fill.random_orientation { random_orientation(rng) } else { Quat::IDENTITY };
         let at = Placement { position, orientation, velocity, angular_velocity: Vec3::ZERO };
         let spec = spec_of_template(s, &world.templates[shape as usize].name);
-        match spec.and_then(|spec| bond_params(spec, &world.materials[material as usize])) {
+        let bonds = spec.and_then(|spec| bond_params(spec, &world.materials[material as usize]));
+        if i >= in_world {
+            // Layer l holds stones l * count / layers .. (l + 1) * count / layers.
+            let layer =
+                (0..fill.layers).rev().find(|&l| i >= l * fill.count / fill.layers).expect("layer 0 starts at 0");
+            held[layer].push(HeldStone { shape, material, at, bonds });
+            continue;
+        }
+        match bonds {
             Some(params) => {
                 world.add_bonded_clump(shape, material, at, params);
             }
@@ -263,6 +278,12 @@ fn add_fill(
                 world.add_stone(shape, material, at);
             }
         }
+    }
+    if fill.release == Release::InTurn {
+        // The first layer lands within a fall from its slab's top.
+        let slab = (hi.z - lo.z) / fill.layers as Real;
+        let landing = (2.0 * slab / world.gravity.length().max(Real::MIN_POSITIVE)).sqrt();
+        world.hold_layers(held.split_off(1), fill.release_ratio, landing);
     }
     Ok(())
 }

@@ -264,10 +264,37 @@ pub struct FillSpec {
     /// (each layer's stones in its own slab, so they land in order).
     #[serde(default = "one_layer")]
     pub layers: usize,
+    /// How the layers fall: all at once from their slabs, or in turn (each
+    /// lowered onto the stones below once those are at rest; custom rigs).
+    #[serde(default)]
+    pub release: Release,
+    /// In turn: the next layer falls once the stones' kinetic energy is
+    /// below this fraction of its peak since the last layer fell.
+    #[serde(default = "release_ratio")]
+    pub release_ratio: Real,
 }
 
 fn one_layer() -> usize {
     1
+}
+
+fn release_ratio() -> Real {
+    0.05
+}
+
+/// How a fill's layers fall.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Release {
+    /// Every layer falls from its slab of the region at the start.
+    #[default]
+    AtOnce,
+    /// The first layer falls from its slab; each next one is held out of the
+    /// world until the stones are at rest, then lowered to just above the
+    /// highest stone, so no stone falls further than a slab is high (a lab
+    /// places ballast in layers; a column of slabs falling at once lands at
+    /// the speed of a fall from its top).
+    InTurn,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

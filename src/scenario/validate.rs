@@ -151,6 +151,7 @@ pub fn validate(loaded: &LoadedScenario) -> InputResult<()> {
     }
 
     let mut stone_materials = BTreeSet::new();
+    let mut in_turn_fills = 0;
     for (k, fill) in s.fills.iter().enumerate() {
         let key = |field: &str| format!("fill[{k}].{field}");
         if !names.contains(fill.material.as_str()) {
@@ -174,6 +175,27 @@ pub fn validate(loaded: &LoadedScenario) -> InputResult<()> {
         }
         if fill.layers == 0 || fill.layers > fill.count.max(1) {
             return fail(key("layers"), format!("is {}; allowed: 1 ..= count ({})", fill.layers, fill.count));
+        }
+        if fill.release == Release::InTurn {
+            if fill.layers < 2 {
+                return fail(key("layers"), format!("is {}; release = \"in_turn\" needs 2 or more", fill.layers));
+            }
+            if s.rig.name() != "custom" {
+                return fail(
+                    key("release"),
+                    format!(
+                        "is \"in_turn\" under [rig] kind = \"{}\"; allowed only with kind = \"custom\" (its stages wait for the layers; the built-in rigs deposit at once)",
+                        s.rig.name()
+                    ),
+                );
+            }
+            if in_turn_fills > 0 {
+                return fail(key("release"), "is \"in_turn\" for a second fill; allowed for one fill only".into());
+            }
+            in_turn_fills += 1;
+        }
+        if !(fill.release_ratio > 0.0 && fill.release_ratio < 1.0) {
+            return fail(key("release_ratio"), format!("is {}; allowed: between 0 and 1", fill.release_ratio));
         }
         super::build::fill_grading(loaded, k, fill)?;
         if let Some([lo, hi]) = fill.region {

@@ -4,6 +4,7 @@
 pub mod blowup;
 pub mod bonded;
 mod edits;
+pub mod layers;
 pub mod membrane;
 pub mod stones;
 pub mod structures;
@@ -56,6 +57,8 @@ pub struct World {
     pub bond_families: Vec<BondFamily>,
     /// Flexible membranes (src/world/membrane.rs), not rapier bodies.
     pub membranes: Vec<membrane::Membrane>,
+    /// A fill's layers not yet fallen (`release = "in_turn"`).
+    pub held_layers: layers::HeldLayers,
     /// Forces at the current positions are in `stones.force` (velocity
     /// Verlet needs them before its first half kick).
     forces_current: bool,
@@ -100,6 +103,7 @@ impl World {
             bonds: Vec::new(),
             bond_families: Vec::new(),
             membranes: Vec::new(),
+            held_layers: layers::HeldLayers::default(),
             bond_force: Vec::new(),
             bond_torque: Vec::new(),
             forces_current: false,

@@ -46,7 +46,7 @@ pub struct Stones {
 }
 
 /// Initial state of a new stone.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct Placement {
     pub position: Vec3,
     pub orientation: Quat,

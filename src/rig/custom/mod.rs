@@ -509,6 +509,7 @@ impl RigContract for Custom {
         }
         let energy = world.stones.kinetic_energy();
         self.peak_kinetic = self.peak_kinetic.max(energy);
+        world.release_layer_when_settled(energy);
         let t = world.time - self.stage_start;
         for k in self.active_drives() {
             let structures = self.drive_structures(k);
@@ -535,7 +536,9 @@ impl RigContract for Custom {
             probe: &probe,
             cycles: &cycles,
         };
-        let ended = stages::met(end, &reading, &mut held, &mut 0);
+        // No stage ends while a fill still falls in turn (its stones would
+        // land on whatever the next stage places).
+        let ended = stages::met(end, &reading, &mut held, &mut 0) && !world.depositing_in_turn();
         self.held = held;
         if ended {
             self.end_stage(world);
