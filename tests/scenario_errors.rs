@@ -119,3 +119,24 @@ fn unknown_shape_kind_lists_the_kinds() {
     let message = error_of(&GOOD.replace("kind = \"sphere\"", "kind = \"cube\""));
     assert_mentions(&message, &["bad.toml", "cube", "sphere", "clump", "scanned"]);
 }
+
+/// A fill falling in turn needs two layers or more, a rig file's stages to
+/// wait for it (the built-in rigs deposit at once), and a release ratio
+/// between 0 and 1; each refusal names the file, the key and what is allowed.
+#[test]
+fn a_fill_in_turn_is_refused_where_nothing_would_wait_for_it() {
+    let in_turn = |extra: &str| {
+        GOOD.replace(
+            "region = [[0, 0, 0], [0.2, 0.2, 0.2]]",
+            &format!("region = [[0, 0, 0], [0.2, 0.2, 0.2]]\n{extra}"),
+        )
+    };
+    let message = error_of(&in_turn("layers = 2\nrelease = \"in_turn\""));
+    assert_mentions(&message, &["bad.toml", "fill[0].release", "\"settle\"", "kind = \"custom\""]);
+    let message = error_of(&in_turn("release = \"in_turn\""));
+    assert_mentions(&message, &["bad.toml", "fill[0].layers", "is 1", "2 or more"]);
+    let message = error_of(&in_turn("release_ratio = 1.5"));
+    assert_mentions(&message, &["bad.toml", "fill[0].release_ratio", "1.5", "between 0 and 1"]);
+    let message = error_of(&in_turn("release = \"later\""));
+    assert_mentions(&message, &["bad.toml", "later", "in_turn"]);
+}
