@@ -106,10 +106,23 @@ impl RunCache {
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
             .map(|v| v["status"].clone());
         if made.is_err() || status.as_ref().is_none_or(|s| s != "test complete") {
-            let _ = std::fs::remove_dir_all(&temporary);
-            made?;
+            // What the failed run wrote stays for its diagnosis (a blow-up's
+            // summary, the series up to it), the key's last failure only.
+            let kept = self.dir.join(format!(".failed-{key}"));
+            let _ = std::fs::remove_dir_all(&kept);
+            let _ = std::fs::remove_file(temporary.join(PID_FILE));
+            let place = match std::fs::rename(&temporary, &kept) {
+                Ok(()) => kept.display().to_string(),
+                Err(_) => {
+                    let _ = std::fs::remove_dir_all(&temporary);
+                    "nowhere (it could not be kept)".into()
+                }
+            };
+            if let Err(e) = made {
+                bail!("{}", format!("{e:#}").replace(&temporary.display().to_string(), &place));
+            }
             bail!(
-                "the rig did not finish ({}); raise simulation.duration",
+                "the rig did not finish ({}); raise simulation.duration; what it wrote is in {place}",
                 status.unwrap_or_else(|| "no summary".into())
             );
         }

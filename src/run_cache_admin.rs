@@ -1,7 +1,8 @@
 //! Looking after the run cache: `ballast cache list` (its entries, their
 //! sizes, the total) and `ballast cache prune` (entries older than a time,
 //! or all). Temporary folders (`.tmp-*`) are runs under way, or runs killed
-//! while they wrote: listed apart, never counted as entries.
+//! while they wrote, and `.failed-*` what the last failed run of a key
+//! wrote: listed apart, never counted as entries.
 
 use crate::error::InputError;
 use std::path::{Path, PathBuf};
@@ -34,7 +35,7 @@ pub fn list(dir: &Path) -> anyhow::Result<Vec<CacheItem>> {
             continue;
         }
         let name = entry.file_name().to_string_lossy().to_string();
-        let finished = !name.starts_with(".tmp-") && path.join("summary.json").is_file();
+        let finished = !name.starts_with('.') && path.join("summary.json").is_file();
         let scenario = std::fs::read_to_string(path.join("summary.json"))
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())

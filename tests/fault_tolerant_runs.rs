@@ -150,3 +150,53 @@ fn bad_checkpoint_interval_is_named() {
     }
     assert!(!out.join("run").exists(), "nothing is written for bad input");
 }
+
+/// A numerical blow-up stops the run with its diagnosis and keeps what it
+/// wrote: `ballast run` in its own folder, and a run made through the cache
+/// (here by `ballast sweep`) in the cache's `.failed-<key>` folder, which
+/// the message names. (settle.toml at 18 Rayleigh times a step blows up at
+/// its first contact, within 20 steps.)
+#[test]
+fn a_blown_up_run_keeps_what_it_wrote_and_says_where() {
+    let dir = scratch("fault_blowup");
+    let settle = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/settle.toml");
+    let ballast = || Command::new(env!("CARGO_BIN_EXE_ballast"));
+    let out = dir.join("run");
+    let output = ballast()
+        .arg("run")
+        .arg(&settle)
+        .args(["--quiet", "--threads", "1", "--set", "simulation.dt=1e-3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success() && stderr.contains("numerical blow-up"), "{stderr}");
+    assert!(stderr.contains(&format!("Results up to the blow-up are in {}", out.display())), "{stderr}");
+    let summary = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
+    };
+    assert_eq!(summary(&out)["status"], "numerical blow-up");
+    assert!(rows(&out) > 0, "the rows before the blow-up are kept");
+
+    let cache = dir.join("cache");
+    let output = ballast()
+        .arg("sweep")
+        .arg(&settle)
+        .args(["--quiet", "--vary", "simulation.seed=7", "--set", "simulation.dt=1e-3", "--cache"])
+        .arg(&cache)
+        .arg("--out")
+        .arg(dir.join("sweep"))
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let table = std::fs::read_to_string(dir.join("sweep/sweep.csv")).unwrap();
+    let kept: Vec<PathBuf> = std::fs::read_dir(&cache)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with(".failed-"))
+        .collect();
+    assert_eq!(kept.len(), 1, "one failed run kept: {kept:?}");
+    assert!(table.contains("numerical blow-up") && table.contains(&kept[0].display().to_string()), "{table}");
+    assert_eq!(summary(&kept[0])["status"], "numerical blow-up");
+    assert!(!kept[0].join("worker.pid").exists(), "nothing of a run under way is left");
+}
