@@ -219,7 +219,7 @@ fn size_pool(choice: &ballast::executor::ExecutorChoice) {
 #[derive(Subcommand)]
 enum CacheAction {
     /// Every finished run in the cache, its size and age, and the total;
-    /// unfinished (temporary) folders apart.
+    /// unfinished (temporary) and failed folders apart.
     List {
         #[arg(long, default_value = "out/cache")]
         cache: PathBuf,

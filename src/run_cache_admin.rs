@@ -66,7 +66,11 @@ pub fn list_text(dir: &Path) -> anyhow::Result<String> {
     let mut text = format!("{:<34} {:>10} {:>8}  scenario\n", "entry", "size", "age");
     for item in &items {
         let age = now.duration_since(item.modified).unwrap_or_default();
-        let name = if item.finished { item.name.clone() } else { format!("{} (unfinished)", item.name) };
+        let name = match (item.finished, item.name.starts_with(".failed-")) {
+            (true, _) => item.name.clone(),
+            (false, true) => format!("{} (failed)", item.name),
+            (false, false) => format!("{} (unfinished)", item.name),
+        };
         text.push_str(&format!(
             "{name:<34} {:>10} {:>8}  {}\n",
             human_bytes(item.bytes),
@@ -77,7 +81,7 @@ pub fn list_text(dir: &Path) -> anyhow::Result<String> {
     let (finished, unfinished): (Vec<&CacheItem>, Vec<&CacheItem>) = items.iter().partition(|i| i.finished);
     let total = |v: &[&CacheItem]| v.iter().map(|i| i.bytes).sum::<u64>();
     text.push_str(&format!(
-        "{} entries, {} in {}; {} unfinished (temporary) folders, {}",
+        "{} entries, {} in {}; {} unfinished or failed folders, {}",
         finished.len(),
         human_bytes(total(&finished)),
         dir.display(),

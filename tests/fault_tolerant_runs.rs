@@ -154,8 +154,9 @@ fn bad_checkpoint_interval_is_named() {
 /// A numerical blow-up stops the run with its diagnosis and keeps what it
 /// wrote: `ballast run` in its own folder, and a run made through the cache
 /// (here by `ballast sweep`) in the cache's `.failed-<key>` folder, which
-/// the message names. (settle.toml at 18 Rayleigh times a step blows up at
-/// its first contact, within 20 steps.)
+/// the message names, and which `ballast cache list` shows as failed, not
+/// as an entry. (settle.toml at 18 Rayleigh times a step blows up at its
+/// first contact, within 20 steps.)
 #[test]
 fn a_blown_up_run_keeps_what_it_wrote_and_says_where() {
     let dir = scratch("fault_blowup");
@@ -199,4 +200,7 @@ fn a_blown_up_run_keeps_what_it_wrote_and_says_where() {
     assert!(table.contains("numerical blow-up") && table.contains(&kept[0].display().to_string()), "{table}");
     assert_eq!(summary(&kept[0])["status"], "numerical blow-up");
     assert!(!kept[0].join("worker.pid").exists(), "nothing of a run under way is left");
+    let listing = ballast().args(["cache", "list", "--cache"]).arg(&cache).output().unwrap();
+    let listing = String::from_utf8_lossy(&listing.stdout);
+    assert!(listing.contains("(failed)") && listing.contains("0 entries"), "never an entry: {listing}");
 }
