@@ -119,6 +119,10 @@ impl RunCache {
                 }
             };
             if let Err(e) = made {
+                // An input error keeps its type (the exit code reads it) and names no folder.
+                if e.chain().any(|cause| cause.is::<crate::error::InputError>()) {
+                    return Err(e);
+                }
                 bail!("{}", format!("{e:#}").replace(&temporary.display().to_string(), &place));
             }
             bail!(
