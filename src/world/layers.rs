@@ -93,12 +93,10 @@ impl World {
     /// largest radius above the highest stone (never raises it) and adds it.
     fn release_layer(&mut self, mut layer: Vec<HeldStone>) {
         let radius = |stone: &HeldStone| self.templates[stone.shape as usize].bounding_radius;
-        let s = &self.stones;
-        let top = s.ball_position.iter().zip(&s.ball_radius).map(|(p, r)| p.z + r).fold(Real::NEG_INFINITY, Real::max);
         let bottom = layer.iter().map(|x| x.at.position.z - radius(x)).fold(Real::INFINITY, Real::min);
         let upper = layer.iter().map(|x| x.at.position.z + radius(x)).fold(Real::NEG_INFINITY, Real::max);
         let gap = 0.1 * layer.iter().map(radius).fold(0.0, Real::max);
-        let lower = if top.is_finite() { (top + gap - bottom).min(0.0) } else { 0.0 };
+        let lower = self.stones.highest_top().map_or(0.0, |top| (top + gap - bottom).min(0.0));
         for stone in &mut layer {
             stone.at.position.z += lower;
         }

@@ -243,6 +243,12 @@ impl Stones {
         bad.into_iter().flatten().next()
     }
 
+    /// The height of the highest ball's top, m (None without balls).
+    pub fn highest_top(&self) -> Option<Real> {
+        let top = self.ball_position.iter().zip(&self.ball_radius).map(|(p, r)| p.z + r);
+        top.reduce(Real::max)
+    }
+
     /// Kinetic energy (translational + rotational), J.
     pub fn kinetic_energy(&self) -> Real {
         (0..self.len())

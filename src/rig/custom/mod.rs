@@ -304,8 +304,7 @@ impl Custom {
     /// Puts the part's lowest point 1 mm above the highest stone (the
     /// direct shear's plate, lowered before its servo presses).
     fn place_on_stones(&self, world: &mut World, structure: usize, underside: Option<Real>) {
-        let s = &world.stones;
-        let top = s.ball_position.iter().zip(&s.ball_radius).map(|(p, r)| p.z + r).fold(0.0, Real::max);
+        let top = world.stones.highest_top().map_or(0.0, |t| t.max(0.0));
         let st = &world.structures.list[structure];
         let surfaces = &world.structures.surfaces[st.first_surface..st.first_surface + st.surface_count];
         let body = world.structures.body(structure).position().translation.z;
