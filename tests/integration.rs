@@ -8,7 +8,8 @@
 //! use (`util::Cores`), so that two of them never split a core.
 //!
 //! - Contact physics on one or two spheres: `resting_and_bouncing`,
-//!   `chung_ooi`, `rolling_resistance`, `bonded_clumps`.
+//!   `chung_ooi`, `rolling_resistance`, `bonded_clumps`; one contact's
+//!   tangential dashpot: `tangential_damping`.
 //! - Shapes and gradings: `shape_mass_properties`, `shape_scanned`,
 //!   `shape_stl_errors`, `psd_grading`.
 //! - Loads and control: `load_functions`, `load_train_passage`,
@@ -63,5 +64,6 @@ mod shape_scanned;
 mod shape_stl_errors;
 mod slurm_executor;
 mod sweep;
+mod tangential_damping;
 mod triaxial_cell;
 mod triaxial_membrane;

@@ -77,6 +77,14 @@ pub struct InteractionSpec {
     /// Allow a tensile (pulling) damping force; false clips the normal force at zero.
     #[serde(default)]
     pub tensile: bool,
+    /// A tangential dashpot beside the spring (LIGGGHTS' `tangential_damping
+    /// on|off`); false leaves the normal dashpot alone to dissipate impacts.
+    #[serde(default = "default_tangential_damping")]
+    pub tangential_damping: bool,
+}
+
+fn default_tangential_damping() -> bool {
+    true
 }
 
 fn default_viscous_ratio() -> Real {
@@ -99,6 +107,7 @@ impl InteractionSpec {
             rolling_viscous_ratio: default_viscous_ratio(),
             cohesion_energy_density: 0.0,
             tensile: false,
+            tangential_damping: true,
         }
     }
 
@@ -167,11 +176,12 @@ impl InteractionSpec {
             CohesionModel::None
         };
         let gamma = self.damping.coefficient(normal.kind(), self.restitution, self.tensile);
+        let tangential_gamma = if self.tangential_damping { gamma } else { 0.0 };
         let hertz_mindlin_damping = match (normal, tangential) {
             (
                 NormalModel::Hertz { effective_youngs_modulus: e },
                 TangentialModel::Mindlin { effective_shear_modulus: g },
-            ) => Some([gamma * (2.0 * e).sqrt(), gamma * (8.0 * g).sqrt()]),
+            ) => Some([gamma * (2.0 * e).sqrt(), tangential_gamma * (8.0 * g).sqrt()]),
             _ => None,
         };
         PairLaw {
@@ -181,7 +191,7 @@ impl InteractionSpec {
             rolling,
             cohesion,
             normal_damping: gamma,
-            tangential_damping: gamma,
+            tangential_damping: tangential_gamma,
             friction: self.friction,
             tensile: self.tensile,
         }
