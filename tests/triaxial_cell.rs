@@ -2,11 +2,13 @@
 //! 17) on its quick scenario (`scenarios/triaxial_cyclic_quick.toml`, 320
 //! spheres, seed 3, about 4 s a run on one core): consolidation holds sigma3
 //! inside the specimen, the peak friction angle follows the stones'
-//! friction, the permanent axial strain grows at a falling rate, the
-//! long-format lab file (Sun et al. 2016, copied to data/sun2016 from
-//! ../shared) loads and `compare` reads a run against it, and bad input is
-//! refused before anything is written. Eleven runs, ~80 s on two cores
-//! (the friction-angle test six of them).
+//! friction, the spheres' permanent strain is their tangential dashpot's,
+//! the scanned stones' (`triaxial_stones_quick.toml`) grows at a falling
+//! rate at the lab's load, the long-format lab file (Sun et al. 2016,
+//! copied to data/sun2016 from ../shared) loads and `compare` reads a run
+//! against it, and bad input is refused before anything is written.
+//! Thirteen runs, ~3.5 min on two cores (the stones' 12 cycles ~2 min,
+//! the friction-angle test six runs).
 
 use crate::util::{Cores, run_rig, scratch};
 use ballast::compare::MeasuredData;
@@ -38,12 +40,20 @@ fn run(name: &str, overrides: &[&str]) -> Value {
 
 /// Runs `path` with `overrides` on one core; its summary's results.
 fn run_scenario(path: &Path, name: &str, overrides: &[&str]) -> Value {
+    run_from(path, None, name, overrides).0
+}
+
+/// Runs `path` with `overrides` on one core, continuing `specimen` if
+/// given, in a fresh folder for `name`: its summary's results and the folder.
+fn run_from(path: &Path, specimen: Option<&Path>, name: &str, overrides: &[&str]) -> (Value, PathBuf) {
     let out = scratch(name);
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let loaded = scenario::load(path, &overrides).unwrap();
-    run_rig(&loaded, &RunOptions { out: out.clone(), threads: 1, ..Default::default() }).unwrap();
+    let options =
+        RunOptions { out: out.clone(), threads: 1, resume: specimen.map(Path::to_path_buf), ..Default::default() };
+    run_rig(&loaded, &options).unwrap();
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    summary["results"].clone()
+    (summary["results"].clone(), out)
 }
 
 fn number(v: &Value) -> f64 {
@@ -135,60 +145,99 @@ fn peak_friction_angle_rises_with_stone_friction() {
     assert!(mean > 2.0 && mean > 2.92 * se, "mean rise {mean} deg, SE {se}; peaks {peaks:?}");
 }
 
-/// The quick cyclic run (6 cycles at 5 Hz, q 10-50 kPa): the permanent
-/// axial strain (at each cycle's minimum q) grows every cycle, and the
-/// later half of its increments averages less than 0.8 of the earlier
-/// half's (seed 3: 0.35), a falling rate as the lab's; each cycle's
-/// volumetric strain and resilient modulus are reported, the moduli that
-/// are defined positive.
+/// The quick spheres cell's permanent strain (6 cycles at 5 Hz, q 10-50
+/// kPa) is its tangential dashpot's, not its stones' friction: on the
+/// prepared specimen it grows every cycle with the dashpot (seed 3: 6.8 %
+/// after 5 cycles; seeds 1-4: 5.0-6.8 %), and with `tangential_damping =
+/// false` from the same specimen it is nil (-0.04 to -0.06 % on seeds
+/// 1-4, a slight swell). At restitution 0.005 the dashpot is near critical
+/// (ratio 0.86): a contact that slips leaves the dashpot its share of the
+/// Coulomb force, so its spring comes to rest unloaded and every cycle
+/// slips again. Bounds: above 2 % with it, within +-0.5 % without.
+/// Each cycle's volumetric strain and resilient modulus are reported, the
+/// moduli that are defined positive.
 #[test]
-fn cyclic_permanent_axial_strain_grows_at_a_falling_rate() {
-    let results = run("triaxial_cyclic", &[]);
+fn the_sphere_cells_permanent_strain_is_its_tangential_dashpots() {
+    let (results, out) = run_from(&quick(), None, "triaxial_cyclic", &[]);
     let strain: Vec<f64> = serde_json::from_value(results["permanent_axial_strain"].clone()).unwrap();
     let volumetric = results["permanent_volumetric_strain"].as_array().unwrap();
+    let no_dashpot = ["interaction.0.tangential_damping=false"];
+    let specimen = out.join("specimen.bin");
+    let (frictional, _) = run_from(&quick(), Some(&specimen), "triaxial_cyclic_no_dashpot", &no_dashpot);
+    let frictional: Vec<f64> = serde_json::from_value(frictional["permanent_axial_strain"].clone()).unwrap();
     println!(
-        "permanent axial strain {strain:?}\nvolumetric {volumetric:?}\nresilient modulus kPa {}",
+        "permanent axial strain {strain:?}\nwithout the tangential dashpot {frictional:?}\nvolumetric {volumetric:?}\nresilient modulus kPa {}",
         results["resilient_modulus_kPa"]
     );
     assert!(strain.len() >= 5, "{strain:?}");
     assert_eq!(volumetric.len(), strain.len());
-    let steps: Vec<f64> = strain.windows(2).map(|w| w[1] - w[0]).collect();
-    assert!(steps.iter().all(|&d| d > 0.0), "the permanent strain fell: {strain:?}");
-    let half = steps.len() / 2;
-    let mean = |d: &[f64]| d.iter().sum::<f64>() / d.len() as f64;
-    let (early, late) = (mean(&steps[..half]), mean(&steps[steps.len() - half..]));
-    assert!(late < 0.8 * early, "increments {steps:?}: early {early}, late {late}");
+    assert!(strain.windows(2).all(|w| w[1] > w[0]), "the permanent strain fell: {strain:?}");
+    assert!(*strain.last().unwrap() > 0.02, "{strain:?}");
+    assert_eq!(frictional.len(), strain.len());
+    assert!(frictional.iter().all(|e| e.abs() < 0.005), "{frictional:?}");
     let moduli = results["resilient_modulus_kPa"].as_array().unwrap();
     assert!(moduli.iter().filter_map(Value::as_f64).all(|m| m > 0.0), "{moduli:?}");
+}
+
+/// The scanned stones at the lab's load (sigma3 30 kPa, q 45-230 kPa, 5
+/// Hz, 12 cycles, seed 3) strain permanently at a falling rate: every
+/// cycle adds to it, and the power law fitted by least squares to
+/// ln(strain) against ln(N), over the 11 whole cycles, has an exponent
+/// below 0.8 (a steady ratchet gives 1). Measured on seeds 1-3, at 5 and
+/// 20 Hz, with and without the tangential dashpot (12 runs): exponents
+/// 0.16-0.61, every increment positive; seed 3, 0.43. This cell's strain
+/// is the stones' own: without the dashpot it is within the seeds'
+/// scatter (docs/triaxial_calibration.md, stop 31).
+#[test]
+fn scanned_stones_permanent_strain_grows_at_a_falling_rate() {
+    let strain = stones_at_the_lab_load();
+    assert!(strain.len() >= 11, "{strain:?}");
+    assert!(strain.windows(2).all(|w| w[1] > w[0]), "the permanent strain fell: {strain:?}");
+    let points: Vec<(f64, f64)> = strain.iter().enumerate().map(|(i, e)| (((i + 1) as f64).ln(), e.ln())).collect();
+    let mean = |f: fn(&(f64, f64)) -> f64| points.iter().map(f).sum::<f64>() / points.len() as f64;
+    let (mx, my) = (mean(|p| p.0), mean(|p| p.1));
+    let exponent = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / points.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    println!("permanent axial strain {strain:?}: power-law exponent {exponent:.3}");
+    assert!(exponent > 0.0 && exponent < 0.8, "exponent {exponent}, strain {strain:?}");
+}
+
+/// The stones quick cell at the lab's load for 12 cycles on one core
+/// (~2 min), run once for the tests that read it: its permanent axial
+/// strain per whole cycle.
+fn stones_at_the_lab_load() -> Vec<f64> {
+    static STRAIN: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    STRAIN
+        .get_or_init(|| {
+            let results = run_scenario(
+                &scenario_file("triaxial_stones_quick.toml"),
+                "triaxial_stones_lab_load",
+                &["rig.parameters.cycles=12"],
+            );
+            serde_json::from_value(results["permanent_axial_strain"].clone()).unwrap()
+        })
+        .clone()
 }
 
 /// At the lab's load (sigma3 30 kPa, q 45-230 kPa, 5 Hz) the scanned
 /// stones of `triaxial_stones_quick.toml` stand where the quick cell's
 /// spheres collapse: the lab's stress ratio needs a mobilised friction
 /// angle of 52.5 degrees, which the stones exceed (56.7 at 9.3 % in the
-/// monotonic compression) and the spheres do not reach (28). Over two
-/// cycles the stones' permanent axial strain (at the last whole cycle's
-/// minimum load) stays below 10 % (seeds 3-5: 2.6, 3.0, 3.6 %) and the
-/// spheres' axial strain passes 10 % (they ratchet toward collapse: 28.0 %
-/// on seed 3); 10 % lies between. Two runs, ~70 s on one core.
+/// monotonic compression) and the spheres do not reach (28). The stones'
+/// permanent axial strain at the first whole cycle's end (its minimum
+/// load) stays below 10 % (seeds 3-5: 2.6, 3.0, 3.6 %) and after two
+/// cycles the spheres' axial strain passes 10 % (they ratchet toward
+/// collapse: 28.0 % on seed 3); 10 % lies between. The stones' run is the falling-rate
+/// test's; the spheres' ~20 s on one core.
 #[test]
 fn scanned_stones_carry_the_lab_load_that_collapses_spheres() {
-    let _cores = Cores::take(1);
-    let last = |results: &Value| {
-        let strain: Vec<f64> = serde_json::from_value(results["permanent_axial_strain"].clone()).unwrap();
-        *strain.last().unwrap_or_else(|| panic!("no whole cycle: {results}"))
-    };
-    let stones = last(&run_scenario(
-        &scenario_file("triaxial_stones_quick.toml"),
-        "triaxial_stones_lab_load",
-        &["rig.parameters.cycles=2"],
-    ));
+    let stones = stones_at_the_lab_load()[0];
     let mut spheres_load = LAB_LOAD.to_vec();
     spheres_load.push("rig.parameters.cycles=2");
     // The spheres' run may stop at the rig's collapse strain before its
     // second cycle ends: their strain is the last row's.
     let spheres = number(&run("triaxial_spheres_lab_load", &spheres_load)["probes"]["axial_strain"]);
-    println!("axial strain after two cycles: stones {stones} (permanent), spheres {spheres}");
+    println!("axial strain: stones {stones} (permanent, first cycle), spheres {spheres} (after two cycles)");
     assert!(stones < 0.10, "the stones' permanent axial strain {stones}");
     assert!(spheres > 0.10, "the spheres' permanent axial strain {spheres}");
 }
