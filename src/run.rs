@@ -301,7 +301,18 @@ fn resume(loaded: &LoadedScenario, path: &Path) -> anyhow::Result<(World, Rig, S
             loaded.path.display()
         ));
     }
-    // The step is the checkpoint's; a stiffer bond may need a shorter one.
+    // A scenario that sets another step continues at it (a shorter one
+    // through a stage that blew up, say); left to its default, the
+    // checkpoint's step is kept.
+    if let Some(dt) = loaded.scenario.simulation.dt.filter(|dt| *dt != world.dt) {
+        warnings.push(format!(
+            "{} continues at simulation.dt = {dt:.3e} s, not at the checkpoint's {:.3e} s",
+            path.display(),
+            world.dt
+        ));
+        world.dt = dt;
+    }
+    // A stiffer bond may need a shorter step.
     let limit = crate::timestep::bond_limit(&world);
     if crate::timestep::exceeds_bond_step(world.dt, limit) {
         warnings.push(format!(

@@ -116,3 +116,50 @@ fn cli_resume_matches_the_uninterrupted_run() {
         std::fs::remove_dir_all(dir).ok();
     }
 }
+
+/// A resume under a scenario that sets another `simulation.dt` continues
+/// at that step and says so (a shorter step through a stage that blew up);
+/// without one it keeps the checkpoint's (the test above). Checked: the
+/// summary's step is the new one, the run still ends at its duration, and
+/// the warning names both steps.
+#[test]
+fn a_resume_under_another_time_step_continues_at_it() {
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/settle.toml");
+    let set = ["--set", "fill.0.count=40", "--set", "fill.0.arrangement=lattice", "--set", "simulation.duration=0.05"];
+    let first = scratch("replay_dt_first");
+    let status = ballast_command()
+        .arg("run")
+        .arg(&scenario)
+        .args(set)
+        .args(["--quiet", "--threads", "1", "--checkpoint-at-step", "2000", "--out"])
+        .arg(&first)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let summary = |dir: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+    };
+    let dt = summary(&first)["dt_s"].as_f64().unwrap();
+    let resumed = scratch("replay_dt_resumed");
+    let output = ballast_command()
+        .arg("run")
+        .arg(&scenario)
+        .args(set)
+        .args(["--set", &format!("simulation.dt={:e}", dt / 2.0)])
+        .args(["--quiet", "--threads", "1", "--resume"])
+        .arg(first.join("checkpoint_2000.bin"))
+        .arg("--out")
+        .arg(&resumed)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    let after = summary(&resumed);
+    println!("{stderr}first dt {dt:e}, resumed at {}", after["dt_s"]);
+    assert_eq!(after["dt_s"].as_f64().unwrap(), dt / 2.0);
+    assert!((after["simulated_time_s"].as_f64().unwrap() - 0.05).abs() <= dt, "{after}");
+    assert!(stderr.contains("continues at simulation.dt"), "{stderr}");
+    for dir in [first, resumed] {
+        std::fs::remove_dir_all(dir).ok();
+    }
+}
