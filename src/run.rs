@@ -316,7 +316,7 @@ fn resume(loaded: &LoadedScenario, path: &Path) -> anyhow::Result<(World, Rig, S
     let limit = crate::timestep::bond_limit(&world);
     if crate::timestep::exceeds_bond_step(world.dt, limit) {
         warnings.push(format!(
-            "the checkpoint's time step {:.3e} s is above half the critical step of its stiffest bond ({:.3e} s): prepare a new specimen with these bonds (and simulation.dt <= {limit:.3e} s) instead",
+            "the time step {:.3e} s is above half the critical step of the stiffest bond ({:.3e} s): set simulation.dt <= {limit:.3e} s (a resume continues at it)",
             world.dt,
             crate::timestep::bond_critical_step(limit)
         ));
