@@ -72,10 +72,27 @@ fn resumed_checkpoint_continues_bit_for_bit() {
 fn ballast_command() -> Command {
     Command::new(env!("CARGO_BIN_EXE_ballast"))
 }
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
 fn summary_hash(dir: &Path) -> String {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["state_hash"].as_str().unwrap().to_string()
+    summary(dir)["state_hash"].as_str().unwrap().to_string()
+}
+
+/// `ballast run` of 40 lattice spheres settling (scenarios/settle.toml)
+/// for `duration` s with `args` into `out`, quietly; its output.
+fn settle_run(duration: f64, args: &[&str], out: &Path) -> std::process::Output {
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/settle.toml");
+    let duration = format!("simulation.duration={duration}");
+    ballast_command()
+        .arg("run")
+        .arg(&scenario)
+        .args(["--set", "fill.0.count=40", "--set", "fill.0.arrangement=lattice", "--set", &duration])
+        .args(args)
+        .args(["--quiet", "--out"])
+        .arg(out)
+        .output()
+        .unwrap()
 }
 
 /// Through `ballast run`: a run resumed on one thread from the checkpoint
@@ -83,30 +100,12 @@ fn summary_hash(dir: &Path) -> String {
 /// hash, and its series starts after t = 0.
 #[test]
 fn cli_resume_matches_the_uninterrupted_run() {
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/settle.toml");
-    let set = ["--set", "fill.0.count=40", "--set", "fill.0.arrangement=lattice", "--set", "simulation.duration=0.15"];
     let straight = scratch("replay_straight");
-    let status = ballast_command()
-        .arg("run")
-        .arg(&scenario)
-        .args(set)
-        .args(["--quiet", "--threads", "2", "--checkpoint-at-step", "12000", "--out"])
-        .arg(&straight)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    assert!(settle_run(0.15, &["--threads", "2", "--checkpoint-at-step", "12000"], &straight).status.success());
     let resumed = scratch("replay_resumed");
-    let status = ballast_command()
-        .arg("run")
-        .arg(&scenario)
-        .args(set)
-        .args(["--quiet", "--threads", "1", "--resume"])
-        .arg(straight.join("checkpoint_12000.bin"))
-        .arg("--out")
-        .arg(&resumed)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    let checkpoint = straight.join("checkpoint_12000.bin");
+    let resume = ["--threads", "1", "--resume", checkpoint.to_str().unwrap()];
+    assert!(settle_run(0.15, &resume, &resumed).status.success());
     assert_eq!(summary_hash(&straight), summary_hash(&resumed));
     // The series of the resumed run continues where the checkpoint was taken.
     let series = std::fs::read_to_string(resumed.join("series.csv")).unwrap();
@@ -124,34 +123,14 @@ fn cli_resume_matches_the_uninterrupted_run() {
 /// the warning names both steps.
 #[test]
 fn a_resume_under_another_time_step_continues_at_it() {
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/settle.toml");
-    let set = ["--set", "fill.0.count=40", "--set", "fill.0.arrangement=lattice", "--set", "simulation.duration=0.05"];
     let first = scratch("replay_dt_first");
-    let status = ballast_command()
-        .arg("run")
-        .arg(&scenario)
-        .args(set)
-        .args(["--quiet", "--threads", "1", "--checkpoint-at-step", "2000", "--out"])
-        .arg(&first)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let summary = |dir: &Path| -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
-    };
+    assert!(settle_run(0.05, &["--threads", "1", "--checkpoint-at-step", "2000"], &first).status.success());
     let dt = summary(&first)["dt_s"].as_f64().unwrap();
     let resumed = scratch("replay_dt_resumed");
-    let output = ballast_command()
-        .arg("run")
-        .arg(&scenario)
-        .args(set)
-        .args(["--set", &format!("simulation.dt={:e}", dt / 2.0)])
-        .args(["--quiet", "--threads", "1", "--resume"])
-        .arg(first.join("checkpoint_2000.bin"))
-        .arg("--out")
-        .arg(&resumed)
-        .output()
-        .unwrap();
+    let checkpoint = first.join("checkpoint_2000.bin");
+    let half_step = format!("simulation.dt={:e}", dt / 2.0);
+    let resume = ["--set", &half_step, "--threads", "1", "--resume", checkpoint.to_str().unwrap()];
+    let output = settle_run(0.05, &resume, &resumed);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "{stderr}");
     let after = summary(&resumed);

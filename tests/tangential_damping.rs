@@ -17,9 +17,22 @@ use ballast::material::{effective_shear_modulus, effective_youngs_modulus};
 use ballast::math::{Real, Vec3};
 use std::f64::consts::PI;
 
+/// Two equal spheres of this radius, m, and density, kg/m^3.
+const RADIUS: Real = 0.01;
+const DENSITY: Real = 2600.0;
+
+fn stone() -> ballast::material::Material {
+    material("rock", 1e8, 0.25, DENSITY)
+}
+
+/// The pair's effective radius and mass (half a sphere's).
+fn effective_radius_and_mass() -> (Real, Real) {
+    (RADIUS / 2.0, DENSITY * 4.0 / 3.0 * PI * RADIUS.powi(3) / 2.0)
+}
+
 /// Energy the contact takes out of one cycle of tangential motion A sin(ωt)
-/// at overlap `overlap` and normal speed `normal_speed`, J; and the normal
-/// force at the first step.
+/// at overlap `overlap`, approaching at 1 mm/s, J; and the normal force at
+/// the first step.
 fn dissipated_per_cycle(
     spec: &InteractionSpec,
     overlap: Real,
@@ -27,9 +40,8 @@ fn dissipated_per_cycle(
     omega: Real,
     steps: usize,
 ) -> (Real, Real) {
-    let stone = material("rock", 1e8, 0.25, 2600.0);
-    let law = spec.law(&stone, &stone);
-    let (radius, mass): (Real, Real) = (0.01, 2600.0 * 4.0 / 3.0 * PI * 0.01_f64.powi(3));
+    let law = spec.law(&stone(), &stone());
+    let (radius, mass) = effective_radius_and_mass();
     let dt = 2.0 * PI / omega / steps as Real;
     let mut history = ContactHistory::default();
     let mut dissipated = 0.0;
@@ -43,8 +55,8 @@ fn dissipated_per_cycle(
             overlap,
             velocity,
             angular_velocity: Vec3::ZERO,
-            effective_radius: radius / 2.0,
-            effective_mass: mass / 2.0,
+            effective_radius: radius,
+            effective_mass: mass,
             rolling_inertia: 0.0,
             dt,
         };
@@ -64,8 +76,8 @@ fn dissipated_per_cycle(
 #[test]
 fn a_sticking_contact_dissipates_the_kelvin_voigt_energy_only_with_its_tangential_dashpot() {
     let (overlap, restitution, steps): (Real, Real, usize) = (1e-5, 0.005, 20_000);
-    let stone = material("rock", 1e8, 0.25, 2600.0);
-    let (radius, mass): (Real, Real) = (0.005, 2600.0 * 4.0 / 3.0 * PI * 0.01_f64.powi(3) / 2.0);
+    let stone = stone();
+    let (radius, mass) = effective_radius_and_mass();
     let kt = 8.0 * effective_shear_modulus(&stone, &stone) * (radius * overlap).sqrt();
     let gamma = damping_for_restitution(NormalKind::Hertz, restitution, false);
     let ct = gamma * (kt * mass).sqrt();
